@@ -1,0 +1,18 @@
+"""The batched NumPy simulator of the seed paper's world (pure NumPy: never imports torch)."""
+
+from inducenav.sim.config import RAY_TAGS, ConfigError, SimConfig
+from inducenav.sim.scenario import Scenario, ScenarioError, available_scenarios, load_scenario
+from inducenav.sim.world import ACTION_NVEC, StepResult, World
+
+__all__ = [
+    "ACTION_NVEC",
+    "RAY_TAGS",
+    "ConfigError",
+    "Scenario",
+    "ScenarioError",
+    "SimConfig",
+    "StepResult",
+    "World",
+    "available_scenarios",
+    "load_scenario",
+]

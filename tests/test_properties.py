@@ -1,0 +1,54 @@
+"""Invariants under random actions, in every packaged scenario (hypothesis)."""
+
+import numpy as np
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+
+from inducenav.sim import ACTION_NVEC, SimConfig, World, available_scenarios, geometry
+
+
+@settings(max_examples=12, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(
+    scenario=st.sampled_from(sorted(available_scenarios())),
+    spawn=st.sampled_from(["set", "random"]),
+    collision=st.sampled_from(["remove", "penalize"]),
+    seed=st.integers(0, 2**31 - 1),
+)
+def test_random_play_keeps_the_world_consistent(scenario, spawn, collision, seed):
+    config = SimConfig.default(spawn=spawn, collision=collision)
+    world = World(scenario, config, num_envs=8, seed=seed)
+    rng = np.random.default_rng(seed)
+    he = config.agent.half_extents
+    n = world.n_agents
+    # Largest possible |reward| in one step: a crash, plus judging every event as inducer and
+    # as recipient of every other agent's event, plus the on-goal reward.
+    rw = config.rewards
+    bound = abs(rw.collision) + 0.12 * n + abs(rw.on_goal_per_second) * config.dt + 1e-9
+    for _ in range(60):
+        actions = np.stack([rng.integers(0, k, size=(8, n)) for k in ACTION_NVEC], axis=-1)
+        result = world.step(actions)
+        alive = world.alive
+        wall = geometry.boxes_overlap_segments(world.pos, world.heading, he, world.walls).any(-1)
+        assert not (wall & alive).any(), "a live agent overlaps a wall"
+        pair = geometry.boxes_overlap_boxes(world.pos, world.heading, he) & alive[:, :, None] & alive[:, None, :]
+        assert not pair.any(), "two live agents overlap"
+        obs = result.observation
+        for key, value in obs.items():
+            assert np.isfinite(value).all(), key
+        rays = obs["rays"]
+        assert ((rays >= 0) & (rays <= 1)).all()
+        live_rays = rays[alive]
+        assert np.allclose(live_rays[..., :4].sum(-1), 1.0)  # exactly one of tag / hit-nothing
+        assert ((obs["goal"][..., 0] >= 0) & (obs["goal"][..., 0] <= 1)).all()
+        assert ((obs["goal"][..., 1] >= -1) & (obs["goal"][..., 1] <= 1)).all()
+        assert np.isin(obs["status"], [0.0, 1.0]).all()
+        assert (np.abs(result.reward) <= bound).all()
+        assert (result.reward[~result.alive & ~(result.agent_terminated)] == 0).all()
+        assert (result.group_reward <= 0).all() and (
+            result.group_reward >= rw.group_penalty_per_second * config.dt - 1e-12
+        ).all()
+        if collision == "penalize":
+            assert alive.all()
+        ended = result.terminated | result.truncated
+        if ended.any():
+            world.reset(ended)
