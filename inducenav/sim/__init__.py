@@ -1,6 +1,6 @@
 """The batched NumPy simulator of the seed paper's world (pure NumPy: never imports torch)."""
 
-from inducenav.sim.config import RAY_TAGS, ConfigError, SimConfig
+from inducenav.sim.config import RAY_TAGS, ConfigError, SimConfig, resolve_config
 from inducenav.sim.scenario import Scenario, ScenarioError, available_scenarios, load_scenario
 from inducenav.sim.world import ACTION_NVEC, StepResult, World
 
@@ -15,4 +15,5 @@ __all__ = [
     "World",
     "available_scenarios",
     "load_scenario",
+    "resolve_config",
 ]

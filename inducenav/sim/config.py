@@ -158,6 +158,18 @@ class SimConfig:
         )
 
 
+def resolve_config(config: SimConfig | Mapping[str, Any] | None = None, **overrides: Any) -> SimConfig:
+    """A validated `SimConfig` from a config, a mapping of overrides of the defaults, or None,
+    with nested `overrides` merged on top (what the env constructors accept)."""
+    if config is None:
+        return SimConfig.default(**overrides)
+    if isinstance(config, SimConfig):
+        return config.replace(**overrides) if overrides else config
+    if isinstance(config, Mapping):
+        return SimConfig.default(**_merge(config, overrides))
+    raise TypeError(f"config must be a SimConfig, a mapping of overrides or None, got {type(config).__name__}")
+
+
 def _merge(base: Mapping[str, Any], overrides: Mapping[str, Any]) -> dict[str, Any]:
     out = dict(base)
     for key, value in overrides.items():

@@ -410,20 +410,20 @@ class World:
         return (np.linalg.norm(self.goal - self.pos, axis=-1) < self.config.goal_radius) & self.alive
 
     def observe(self) -> dict[str, np.ndarray]:
-        """Observations of every agent; removed agents see all zeros."""
+        """Observations of every agent (float32); removed agents see all zeros."""
         alive = self.alive
         inducer = self.inducer()
         rays = self.cast_rays(inducer)
         to_goal = self.goal - self.pos
         dist = np.clip(np.linalg.norm(to_goal, axis=-1) / self.room_diagonal, 0.0, 1.0)
         angle = geometry.wrap_angle(np.arctan2(to_goal[..., 1], to_goal[..., 0]) - self.heading) / np.pi
-        goal = np.stack([dist, angle], axis=-1)
-        status = np.stack([self._on_goal(), inducer & alive, self.inducee()], axis=-1).astype(np.float64)
+        goal = np.stack([dist, angle], axis=-1).astype(np.float32)
+        status = np.stack([self._on_goal(), inducer & alive, self.inducee()], axis=-1).astype(np.float32)
         mask = alive[..., None]
         return {
-            "rays": np.where(mask[..., None], rays, 0.0),
-            "goal": np.where(mask, goal, 0.0),
-            "status": np.where(mask, status, 0.0),
+            "rays": np.where(mask[..., None], rays, np.float32(0.0)),
+            "goal": np.where(mask, goal, np.float32(0.0)),
+            "status": np.where(mask, status, np.float32(0.0)),
         }
 
     def cast_rays(self, inducer: np.ndarray | None = None) -> np.ndarray:
