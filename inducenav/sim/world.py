@@ -426,17 +426,18 @@ class World:
             "status": np.where(mask, status, np.float32(0.0)),
         }
 
-    def cast_rays(self, inducer: np.ndarray | None = None) -> np.ndarray:
+    def cast_rays(self, inducer: np.ndarray | None = None, envs: slice | np.ndarray | None = None) -> np.ndarray:
         """Ray sensor `[B, N, R, 5]`: tag one-hot (wall, agent, inducer), hit-nothing, fraction.
 
         Computed in float32 (the observation's precision) over `[B, N, R, walls]` and
-        `[B, N, R, agents]` at once.
+        `[B, N, R, agents]` at once; `envs` selects a subset of environments (e.g. to render one).
         """
-        if inducer is None:
-            inducer = self.inducer()
+        envs = slice(None) if envs is None else envs
+        inducer = (self.inducer() if inducer is None else inducer)[envs]
+        alive = self.alive[envs]
         f32 = np.float32
         L = self.config.sensor.ray_length
-        pos, heading = self.pos.astype(f32), self.heading.astype(f32)
+        pos, heading = self.pos[envs].astype(f32), self.heading[envs].astype(f32)
         angles = heading[..., None] + self.ray_offsets.astype(f32)  # [B, N, R]
         rays = np.stack([np.cos(angles), np.sin(angles)], axis=-1) * f32(L)  # [B, N, R, 2]
         origin = pos[:, :, None, :]
@@ -450,7 +451,7 @@ class World:
             self.half_extents,
         )  # [M(target), B, N(viewer), R]
         # Own box and removed agents are invisible: add +inf to their hit fractions.
-        visible = self.alive[:, None, :] & ~np.eye(self.n_agents, dtype=bool)  # [B, N, M]
+        visible = alive[:, None, :] & ~np.eye(self.n_agents, dtype=bool)  # [B, N, M]
         agent_t = agent_t + np.where(visible, 0.0, np.inf).astype(f32).transpose(2, 0, 1)[..., None]
         nearest_agent_t = agent_t.min(0)
         nearest_inducer_t = np.where(inducer.T[:, :, None, None], agent_t, np.inf).min(0)
