@@ -105,17 +105,17 @@ class SimConfig:
         """The packaged defaults (`conf/env/default.yaml`), with nested `overrides` merged in."""
         with open(DEFAULT_ENV_FILE) as f:
             base = yaml.safe_load(f)
-        return cls.from_dict(_merge(base, overrides))
+        return cls.from_dict(merge(base, overrides))
 
     @classmethod
     def from_dict(cls, data: Mapping[str, Any]) -> SimConfig:
-        config = _build(cls, data, "env")
+        config = build_dataclass(cls, data, "env")
         config.validate()
         return config
 
     def replace(self, **overrides: Any) -> SimConfig:
         """A copy with nested overrides, validated: `cfg.replace(inducement={"enabled": False})`."""
-        return SimConfig.from_dict(_merge(dataclasses.asdict(self), overrides))
+        return SimConfig.from_dict(merge(dataclasses.asdict(self), overrides))
 
     def validate(self) -> None:
         def need(ok: bool, key: str, value: Any, allowed: str) -> None:
@@ -166,21 +166,21 @@ def resolve_config(config: SimConfig | Mapping[str, Any] | None = None, **overri
     if isinstance(config, SimConfig):
         return config.replace(**overrides) if overrides else config
     if isinstance(config, Mapping):
-        return SimConfig.default(**_merge(config, overrides))
+        return SimConfig.default(**merge(config, overrides))
     raise TypeError(f"config must be a SimConfig, a mapping of overrides or None, got {type(config).__name__}")
 
 
-def _merge(base: Mapping[str, Any], overrides: Mapping[str, Any]) -> dict[str, Any]:
+def merge(base: Mapping[str, Any], overrides: Mapping[str, Any]) -> dict[str, Any]:
     out = dict(base)
     for key, value in overrides.items():
         if isinstance(value, Mapping) and isinstance(out.get(key), Mapping):
-            out[key] = _merge(out[key], value)
+            out[key] = merge(out[key], value)
         else:
             out[key] = value
     return out
 
 
-def _build(cls: type, data: Mapping[str, Any], path: str) -> Any:
+def build_dataclass(cls: type, data: Mapping[str, Any], path: str) -> Any:
     """Construct dataclass `cls` from `data`, naming the dotted key of any problem."""
     if not isinstance(data, Mapping):
         raise ConfigError(f"{path} must be a mapping, got {data!r}")
@@ -196,7 +196,7 @@ def _build(cls: type, data: Mapping[str, Any], path: str) -> Any:
     for name in fields:
         kind, value, key = hints[name], data[name], f"{path}.{name}"
         if dataclasses.is_dataclass(kind):
-            kwargs[name] = _build(kind, value, key)
+            kwargs[name] = build_dataclass(kind, value, key)
         elif kind is bool:
             if not isinstance(value, bool):
                 raise ConfigError(f"{key}={value!r} must be true or false")

@@ -1,0 +1,16 @@
+# MA-POCA hyper-parameters: ML-Agents' POCA defaults (mlagents-poca.md 6) unless marked.
+# The paper's Table 1 is not in our text; every value here is [A] except the network size.
+gamma: 0.99                 # extrinsic discount
+lmbda: 0.95                 # TD(lambda)
+learning_rate: 3.0e-4
+learning_rate_schedule: linear   # linear | constant (ML-Agents' code default: linear)
+clip_epsilon: 0.2
+epsilon_schedule: linear
+entropy_coeff: 5.0e-3       # ML-Agents' beta
+beta_schedule: linear
+num_epochs: 3
+frames_per_batch: 2048      # env-steps per update (ML-Agents buffer_size 10240 agent-steps / 5 agents)
+minibatch_size: 256         # env-steps per minibatch (ML-Agents batch_size 1024 agent-steps / ~4 agents)
+value_coeff: 0.5
+baseline_coeff: 0.25
+max_grad_norm: 0.0          # 0 = no clipping, as ML-Agents

@@ -1,0 +1,9 @@
+# Curiosity (ICM) as ML-Agents' reward provider (mlagents-poca.md 7).
+enabled: true
+strength: 0.02              # [A] the paper sets 0.06 for S3 only (s3 experiments override this)
+gamma: 0.99
+hidden_units: 128
+num_layers: 2
+model_units: 256
+forward_weight: 0.2
+loss_multiplier: 10.0

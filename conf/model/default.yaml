@@ -1,0 +1,13 @@
+# Networks. The paper: 3 layers x 256 units, HyperNetwork goal conditioning.
+normalize: true             # running observation normalisation (separate for actor and critic)
+actor:
+  hidden_units: 256         # [P]
+  num_layers: 3             # [P]
+  conditioning: hyper       # hyper | none  [P: hyper]
+  hyper_units: 32           # [A] hidden units of the HyperNetwork's goal encoder
+  hyper_rank: 4             # [A] rank of the goal-generated part of the last layer's weights
+critic:
+  hidden_units: 256         # [P]
+  num_layers: 3             # [P]
+  num_heads: 4              # ML-Agents' residual self-attention
+  count_feature: true       # ML-Agents >= 0.28: normalised live-agent count

@@ -1,0 +1,1 @@
+"""Networks: goal-conditioned actor, POCA critic, curiosity (ICM), observation normaliser."""

@@ -1,0 +1,195 @@
+"""Intrinsic Curiosity Module, as ML-Agents' curiosity reward provider implements it.
+
+Reference: ``ml-agents/mlagents/trainers/torch_entities/components/reward_providers/curiosity_reward_provider.py``
+(see ``shared/reference/mlagents-poca.md`` sections 3.1 and 7). Discrete (multi-branch) actions only.
+
+* State encoder φ: the actor-body encoder on the agent's own vector obs, i.e. ``num_layers`` x [Linear, Swish] to
+  ``hidden_units`` (no normalisation, no memory), with separate weights.
+* Forward model: ``LinearEncoder(φ + Σ branches → model_units, 1)`` then ``Linear(model_units → φ)``, fed with
+  ``[φ(s), onehot(a_1), ..., onehot(a_k)]``.
+* Inverse model: ``LinearEncoder(2φ → model_units, 1)`` then ``Linear(model_units → Σ branches)`` with a softmax
+  per branch.
+* Losses (masked means): forward ½‖φ(s′) − f̂‖² with **no** stop-gradient on φ(s′); inverse
+  Σ_branches −Σ onehot·log(p̂ + 1e-10); total ``loss_multiplier · (β · L_fwd + (1 − β) · L_inv)``.
+* Reward: ``strength · min(½‖φ(s′) − f̂‖², 1 / strength)`` (so ≤ 1), zero until the first ICM update.
+
+Initialisation follows ML-Agents: the ``LinearEncoder`` layers use Kaiming-He normal with ``nonlinearity="linear"``
+(std 1/sqrt(fan_in)), the two output heads use ``linear_layer``'s default Xavier-Glorot uniform, all biases zero.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+import torch
+from torch import Tensor, nn
+
+__all__ = ["ICM"]
+
+EPSILON = 1e-10
+
+
+def _kaiming_linear(in_features: int, out_features: int) -> nn.Linear:
+    layer = nn.Linear(in_features, out_features)
+    nn.init.kaiming_normal_(layer.weight, nonlinearity="linear")
+    nn.init.zeros_(layer.bias)
+    return layer
+
+
+def _xavier_linear(in_features: int, out_features: int) -> nn.Linear:
+    layer = nn.Linear(in_features, out_features)
+    nn.init.xavier_uniform_(layer.weight)
+    nn.init.zeros_(layer.bias)
+    return layer
+
+
+def _linear_encoder(in_features: int, num_layers: int, hidden_units: int) -> nn.Sequential:
+    """ML-Agents ``LinearEncoder``: ``[Linear(in→h), Swish] + (num_layers-1) x [Linear(h→h), Swish]``."""
+    if num_layers < 1:
+        raise ValueError(f"num_layers must be >= 1, got {num_layers}")
+    layers: list[nn.Module] = []
+    for i in range(num_layers):
+        layers += [_kaiming_linear(in_features if i == 0 else hidden_units, hidden_units), nn.SiLU()]
+    return nn.Sequential(*layers)
+
+
+class ICM(nn.Module):
+    """Intrinsic Curiosity Module (Pathak et al. 2017) as ML-Agents' curiosity reward provider.
+
+    All methods broadcast over arbitrary leading dims ``[*]`` (e.g. ``[B, T, N]``): ``obs``/``next_obs`` are
+    ``[*, obs_dim]`` float, ``actions`` ``[*, n_branches]`` int64, ``mask`` ``[*]`` bool (True = live sample).
+    Masked-out samples may hold garbage (NaN obs, invalid actions); they are zeroed before the networks and
+    contribute nothing to losses or rewards.
+    """
+
+    def __init__(
+        self,
+        obs_dim: int,
+        action_nvec: Sequence[int],
+        hidden_units: int = 128,
+        num_layers: int = 2,
+        model_units: int = 256,
+        forward_weight: float = 0.2,
+        loss_multiplier: float = 10.0,
+    ) -> None:
+        super().__init__()
+        nvec = tuple(int(n) for n in action_nvec)
+        if not nvec or min(nvec) < 1:
+            raise ValueError(f"action_nvec must be a non-empty sequence of positive ints, got {action_nvec!r}")
+        if not 0.0 <= forward_weight <= 1.0:
+            raise ValueError(f"forward_weight must lie in [0, 1], got {forward_weight}")
+        self.obs_dim = int(obs_dim)
+        self.action_nvec = nvec
+        self.n_branches = len(nvec)
+        self.action_flat_dim = sum(nvec)
+        self.hidden_units = int(hidden_units)
+        self.forward_weight = float(forward_weight)
+        self.loss_multiplier = float(loss_multiplier)
+
+        self.state_encoder = _linear_encoder(self.obs_dim, num_layers, self.hidden_units)
+        self.forward_model = nn.Sequential(
+            _linear_encoder(self.hidden_units + self.action_flat_dim, 1, model_units),
+            _xavier_linear(model_units, self.hidden_units),
+        )
+        self.inverse_model = nn.Sequential(
+            _linear_encoder(2 * self.hidden_units, 1, model_units),
+            _xavier_linear(model_units, self.action_flat_dim),
+        )
+        # Number of optimiser steps taken on `loss`; rewards are zero while it is 0 (ML-Agents' _has_updated_once).
+        self.register_buffer("updates", torch.zeros((), dtype=torch.int64))
+
+    # ------------------------------------------------------------------ building blocks
+
+    def encode(self, obs: Tensor) -> Tensor:
+        """φ(s): ``[*, obs_dim]`` → ``[*, hidden_units]``."""
+        return self.state_encoder(obs)
+
+    def flatten_actions(self, actions: Tensor, dtype: torch.dtype | None = None) -> Tensor:
+        """``[*, n_branches]`` int → concatenated per-branch one-hots ``[*, Σ branches]`` (float)."""
+        onehots = [nn.functional.one_hot(actions[..., i].long(), n) for i, n in enumerate(self.action_nvec)]
+        return torch.cat(onehots, dim=-1).to(dtype or torch.get_default_dtype())
+
+    def predict_next(self, phi: Tensor, actions: Tensor) -> Tensor:
+        """Forward model f̂(φ(s), a): ``[*, hidden_units]``."""
+        flat = self.flatten_actions(actions, phi.dtype)
+        return self.forward_model(torch.cat([phi, flat], dim=-1))
+
+    def predict_action_probs(self, phi: Tensor, next_phi: Tensor) -> list[Tensor]:
+        """Inverse model: one ``[*, n_i]`` softmax per action branch."""
+        logits = self.inverse_model(torch.cat([phi, next_phi], dim=-1))
+        return [torch.softmax(b, dim=-1) for b in logits.split(self.action_nvec, dim=-1)]
+
+    def _clean(self, obs: Tensor, next_obs: Tensor, actions: Tensor, mask: Tensor | None):
+        """Zero masked-out samples (which may be NaN / invalid) before they reach the networks."""
+        if mask is None:
+            return obs, next_obs, actions, None
+        mask = mask.bool()
+        m = mask.unsqueeze(-1)
+        obs = torch.where(m, obs, torch.zeros((), dtype=obs.dtype, device=obs.device))
+        next_obs = torch.where(m, next_obs, torch.zeros((), dtype=next_obs.dtype, device=next_obs.device))
+        actions = torch.where(m, actions, torch.zeros((), dtype=actions.dtype, device=actions.device))
+        return obs, next_obs, actions, mask
+
+    @staticmethod
+    def _masked_mean(x: Tensor, mask: Tensor | None) -> Tensor:
+        if mask is None:
+            return x.mean()
+        x = torch.where(mask, x, torch.zeros((), dtype=x.dtype, device=x.device))
+        return x.sum() / mask.sum().clamp(min=1).to(x.dtype)
+
+    # ------------------------------------------------------------------ training / reward
+
+    def loss(self, obs: Tensor, next_obs: Tensor, actions: Tensor, mask: Tensor | None = None) -> dict[str, Tensor]:
+        """Returns ``{"loss", "forward_loss", "inverse_loss"}`` (scalars, masked means over ``mask``).
+
+        ``loss = loss_multiplier * (forward_weight * forward_loss + (1 - forward_weight) * inverse_loss)``.
+        With no live sample every term is 0 (ML-Agents would give NaN).
+        """
+        obs, next_obs, actions, mask = self._clean(obs, next_obs, actions, mask)
+        phi = self.encode(obs)
+        next_phi = self.encode(next_obs)
+
+        # Forward: no stop-gradient on φ(s′), exactly as ML-Agents.
+        sq = 0.5 * (next_phi - self.predict_next(phi, actions)).pow(2).sum(dim=-1)
+        forward_loss = self._masked_mean(sq, mask)
+
+        probs = torch.cat(self.predict_action_probs(phi, next_phi), dim=-1)
+        true = self.flatten_actions(actions, probs.dtype)
+        cross_entropy = (-torch.log(probs + EPSILON) * true).sum(dim=-1)  # summed over branches
+        inverse_loss = self._masked_mean(cross_entropy, mask)
+
+        total = self.loss_multiplier * (self.forward_weight * forward_loss + (1.0 - self.forward_weight) * inverse_loss)
+        return {"loss": total, "forward_loss": forward_loss, "inverse_loss": inverse_loss}
+
+    @torch.no_grad()
+    def intrinsic_reward(
+        self, obs: Tensor, next_obs: Tensor, actions: Tensor, strength: float, mask: Tensor | None = None
+    ) -> Tensor:
+        """``[*]`` per-sample ``strength * min(0.5 * ||φ(s′) − f̂(φ(s), a)||², 1 / strength)`` (so ≤ 1).
+
+        All zeros until ``mark_updated`` has been called once; masked-out samples get 0.
+        """
+        if strength <= 0:
+            raise ValueError(f"strength must be > 0, got {strength}")
+        obs, next_obs, actions, mask = self._clean(obs, next_obs, actions, mask)
+        dtype = obs.dtype if obs.is_floating_point() else torch.get_default_dtype()
+        if int(self.updates) == 0:
+            return torch.zeros(obs.shape[:-1], dtype=dtype, device=obs.device)
+        phi = self.encode(obs)
+        next_phi = self.encode(next_obs)
+        r = 0.5 * (next_phi - self.predict_next(phi, actions)).pow(2).sum(dim=-1)
+        r = torch.clamp(r, max=1.0 / strength) * strength
+        if mask is not None:
+            r = torch.where(mask, r, torch.zeros((), dtype=r.dtype, device=r.device))
+        return r
+
+    def mark_updated(self) -> None:
+        """Record one optimiser step on ``loss`` (enables the reward after the first)."""
+        with torch.no_grad():
+            self.updates += 1
+
+    def extra_repr(self) -> str:
+        return (
+            f"obs_dim={self.obs_dim}, action_nvec={self.action_nvec}, hidden_units={self.hidden_units}, "
+            f"forward_weight={self.forward_weight}, loss_multiplier={self.loss_multiplier}"
+        )

@@ -1,0 +1,2 @@
+"""Learning rules: the POCA advantage (lambda-returns, counterfactual baseline, posthumous
+credit), `POCALoss`, and schedules."""

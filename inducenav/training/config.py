@@ -1,0 +1,154 @@
+"""Typed configuration of the learner: algorithm, networks, curiosity and the run itself.
+
+As for the simulator, the numbers live in `conf/` (`conf/algo/poca.yaml`, `conf/model/`,
+`conf/curiosity/`); these dataclasses declare and check them, naming the key of any problem.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from collections.abc import Mapping
+from pathlib import Path
+from typing import Any
+
+import yaml
+
+from inducenav.objectives.schedules import SCHEDULES
+from inducenav.sim.config import CONF_DIR, ConfigError, build_dataclass, merge
+
+
+@dataclasses.dataclass(frozen=True)
+class AlgoConfig:
+    gamma: float
+    lmbda: float
+    learning_rate: float
+    learning_rate_schedule: str
+    clip_epsilon: float
+    epsilon_schedule: str
+    entropy_coeff: float
+    beta_schedule: str
+    num_epochs: int
+    frames_per_batch: int
+    minibatch_size: int
+    value_coeff: float
+    baseline_coeff: float
+    max_grad_norm: float
+
+    def validate(self, num_envs: int) -> None:
+        for key in ("learning_rate_schedule", "epsilon_schedule", "beta_schedule"):
+            if getattr(self, key) not in SCHEDULES:
+                raise ConfigError(f"algo.{key}={getattr(self, key)!r} is not allowed: one of {SCHEDULES}")
+        for key in ("gamma", "lmbda"):
+            if not 0.0 <= getattr(self, key) <= 1.0:
+                raise ConfigError(f"algo.{key}={getattr(self, key)!r} must be in [0, 1]")
+        for key in ("learning_rate", "clip_epsilon", "num_epochs", "frames_per_batch", "minibatch_size"):
+            if getattr(self, key) <= 0:
+                raise ConfigError(f"algo.{key}={getattr(self, key)!r} must be > 0")
+        if self.frames_per_batch % num_envs:
+            raise ConfigError(
+                f"algo.frames_per_batch={self.frames_per_batch} must be a multiple of the number of "
+                f"environments ({num_envs}), so every environment contributes the same number of steps"
+            )
+        if self.minibatch_size > self.frames_per_batch:
+            raise ConfigError(
+                f"algo.minibatch_size={self.minibatch_size} must not exceed "
+                f"algo.frames_per_batch={self.frames_per_batch}"
+            )
+        if self.max_grad_norm < 0:
+            raise ConfigError(f"algo.max_grad_norm={self.max_grad_norm} must be >= 0 (0 disables clipping)")
+
+
+@dataclasses.dataclass(frozen=True)
+class ActorConfig:
+    hidden_units: int
+    num_layers: int
+    conditioning: str
+    hyper_units: int
+    hyper_rank: int
+
+
+@dataclasses.dataclass(frozen=True)
+class CriticConfig:
+    hidden_units: int
+    num_layers: int
+    num_heads: int
+    count_feature: bool
+
+
+@dataclasses.dataclass(frozen=True)
+class ModelConfig:
+    normalize: bool
+    actor: ActorConfig
+    critic: CriticConfig
+
+    def validate(self) -> None:
+        if self.actor.conditioning not in ("hyper", "none"):
+            raise ConfigError(f"model.actor.conditioning={self.actor.conditioning!r} is not allowed: 'hyper' or 'none'")
+        for part in ("actor", "critic"):
+            for key in ("hidden_units", "num_layers"):
+                value = getattr(getattr(self, part), key)
+                if value < 1:
+                    raise ConfigError(f"model.{part}.{key}={value!r} must be >= 1")
+        if self.critic.hidden_units % self.critic.num_heads:
+            raise ConfigError(
+                f"model.critic.hidden_units={self.critic.hidden_units} must be divisible by "
+                f"model.critic.num_heads={self.critic.num_heads}"
+            )
+
+
+@dataclasses.dataclass(frozen=True)
+class CuriosityConfig:
+    enabled: bool
+    strength: float
+    gamma: float
+    hidden_units: int
+    num_layers: int
+    model_units: int
+    forward_weight: float
+    loss_multiplier: float
+
+    def validate(self) -> None:
+        if self.enabled and self.strength <= 0:
+            raise ConfigError(f"curiosity.strength={self.strength!r} must be > 0 when curiosity is enabled")
+        if not 0.0 <= self.gamma <= 1.0:
+            raise ConfigError(f"curiosity.gamma={self.gamma!r} must be in [0, 1]")
+        if not 0.0 <= self.forward_weight <= 1.0:
+            raise ConfigError(f"curiosity.forward_weight={self.forward_weight!r} must be in [0, 1]")
+
+
+def load_group(group: str, name: str, conf_dir: Path = CONF_DIR) -> dict[str, Any]:
+    """Read `conf/<group>/<name>.yaml`, following a `defaults:` list of sibling files as Hydra does."""
+    path = conf_dir / group / f"{name}.yaml"
+    if not path.exists():
+        options = sorted(p.stem for p in (conf_dir / group).glob("*.yaml"))
+        raise ConfigError(f"{group}={name!r} does not exist; available: {options}")
+    with open(path) as f:
+        data = yaml.safe_load(f) or {}
+    result: dict[str, Any] = {}
+    for entry in data.pop("defaults", []):
+        if entry == "_self_":
+            result = merge(result, data)
+            data = {}
+        else:
+            result = merge(result, load_group(group, entry, conf_dir))
+    return merge(result, data)
+
+
+def _load(cls, group: str, name: str, overrides: Mapping[str, Any] | None):
+    return build_dataclass(cls, merge(load_group(group, name), dict(overrides or {})), group)
+
+
+def algo_config(name: str = "poca", **overrides: Any) -> AlgoConfig:
+    return _load(AlgoConfig, "algo", name, overrides)
+
+
+def model_config(name: str = "default", **overrides: Any) -> ModelConfig:
+    config = _load(ModelConfig, "model", name, overrides)
+    config.validate()
+    return config
+
+
+def curiosity_config(name: str = "on", **overrides: Any) -> CuriosityConfig:
+    config = _load(CuriosityConfig, "curiosity", name, overrides)
+    config.validate()
+    return config

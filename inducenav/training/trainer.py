@@ -1,0 +1,408 @@
+"""The MA-POCA training loop, readable top to bottom.
+
+    collect a batch (TorchRL `Collector` over `InduceNavEnv`)
+    -> update the observation normalisers (collected data only)
+    -> POCA advantage (values, baselines, lambda-returns; curiosity rewards)
+    -> `num_epochs` passes of minibatches from a `ReplayBuffer` (`SamplerWithoutReplacement`)
+       through `POCALoss` (+ the ICM loss), one Adam
+    -> schedules, weights back to the collector, logs, checkpoint.
+
+Counters are env-steps ("frames"); `agent_steps` counts live agent decisions as ML-Agents does.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from collections.abc import Sequence
+from dataclasses import asdict
+from pathlib import Path
+from typing import Any
+
+import torch
+from tensordict import TensorDictBase
+from torchrl.checkpoint import Checkpoint, GlobalRNGState, RunCheckpointer
+from torchrl.collectors import Collector
+from torchrl.data import LazyTensorStorage, SamplerWithoutReplacement, TensorDictReplayBuffer
+from tqdm.auto import tqdm
+
+from inducenav.envs import InduceNavEnv
+from inducenav.models.actor import ActorNetwork, flatten_observation, make_actor
+from inducenav.models.critic import POCACritic
+from inducenav.models.curiosity import ICM
+from inducenav.models.value import POCAValueModel
+from inducenav.objectives.advantage import INTRINSIC_KEY, VALUE_TARGET_KEY, POCAAdvantage
+from inducenav.objectives.poca_loss import POCALoss
+from inducenav.objectives.schedules import Schedule
+from inducenav.sim import ACTION_NVEC, SimConfig
+from inducenav.training.config import AlgoConfig, CuriosityConfig, ModelConfig
+
+# ML-Agents' schedule floors (mlagents-poca.md 5).
+LR_FLOOR, EPSILON_FLOOR, BETA_FLOOR = 1e-10, 0.1, 1e-5
+
+
+class TrainingDivergedError(RuntimeError):
+    """A loss or a gradient became NaN or infinite; the run stops, its last checkpoint stays."""
+
+
+def observation_dim(config: SimConfig) -> int:
+    from inducenav.sim.world import GOAL_FEATURES, RAY_FEATURES, STATUS_FEATURES
+
+    return config.sensor.n_rays * RAY_FEATURES + GOAL_FEATURES + STATUS_FEATURES
+
+
+def goal_slice(config: SimConfig) -> slice:
+    from inducenav.sim.world import GOAL_FEATURES, RAY_FEATURES
+
+    start = config.sensor.n_rays * RAY_FEATURES
+    return slice(start, start + GOAL_FEATURES)
+
+
+class POCATrainer:
+    """Networks, optimiser and counters of one learner; `fit` trains it on one env variant.
+
+    The same trainer can `fit` several stages in a row (the paper's random-spawn training, then
+    set-spawn fine-tuning): networks, normalisers and optimiser carry over.
+    """
+
+    def __init__(
+        self,
+        scenario: Any,
+        env_config: SimConfig,
+        algo: AlgoConfig,
+        model: ModelConfig,
+        curiosity: CuriosityConfig,
+        *,
+        num_envs: int,
+        seed: int = 0,
+        device: str = "cpu",
+        loggers: Sequence[Any] = (),
+    ) -> None:
+        algo.validate(num_envs)
+        model.validate()
+        curiosity.validate()
+        self.scenario, self.env_config = scenario, env_config
+        self.algo, self.model_config, self.curiosity_config = algo, model, curiosity
+        self.num_envs, self.seed = num_envs, seed
+        self.device = torch.device(device)
+        if self.device.type == "cuda" and not torch.cuda.is_available():
+            raise ValueError(f"device={device!r} but CUDA is not available; use device=cpu")
+        self.loggers = list(loggers)
+        torch.manual_seed(seed)
+
+        obs_dim = observation_dim(env_config)
+        n_streams = 2 if curiosity.enabled else 1
+        self.actor_network = ActorNetwork(
+            obs_dim,
+            goal_slice(env_config),
+            ACTION_NVEC,
+            hidden_units=model.actor.hidden_units,
+            num_layers=model.actor.num_layers,
+            conditioning=model.actor.conditioning,
+            hyper_units=model.actor.hyper_units,
+            hyper_rank=model.actor.hyper_rank,
+            normalize=model.normalize,
+        ).to(self.device)
+        self.policy = make_actor(self.actor_network)
+        critic = POCACritic(
+            obs_dim,
+            ACTION_NVEC,
+            n_streams,
+            hidden_units=model.critic.hidden_units,
+            num_layers=model.critic.num_layers,
+            num_heads=model.critic.num_heads,
+            count_feature=model.critic.count_feature,
+        )
+        self.value_model = POCAValueModel(critic, obs_dim, normalize=model.normalize).to(self.device)
+        self.icm = (
+            ICM(
+                obs_dim,
+                ACTION_NVEC,
+                hidden_units=curiosity.hidden_units,
+                num_layers=curiosity.num_layers,
+                model_units=curiosity.model_units,
+                forward_weight=curiosity.forward_weight,
+                loss_multiplier=curiosity.loss_multiplier,
+            ).to(self.device)
+            if curiosity.enabled
+            else None
+        )
+        self.loss = POCALoss(
+            self.policy,
+            self.value_model,
+            clip_epsilon=algo.clip_epsilon,
+            entropy_coeff=algo.entropy_coeff,
+            value_coeff=algo.value_coeff,
+            baseline_coeff=algo.baseline_coeff,
+        )
+        gammas = [algo.gamma] + ([curiosity.gamma] if curiosity.enabled else [])
+        self.advantage = POCAAdvantage(
+            self.value_model,
+            gammas,
+            algo.lmbda,
+            ignore_done=[False, True][: len(gammas)],  # curiosity always bootstraps (ML-Agents)
+            intrinsic=self._intrinsic_reward if curiosity.enabled else None,
+        )
+        params = list(self.actor_network.parameters()) + list(self.value_model.parameters())
+        if self.icm is not None:
+            params += list(self.icm.parameters())
+        self.optimizer = torch.optim.Adam(params, lr=algo.learning_rate)
+        self.counters = {"frames": 0, "agent_steps": 0, "iterations": 0, "updates": 0, "episodes": 0}
+
+    # ------------------------------------------------------------------ pieces
+    def _intrinsic_reward(self, obs, next_obs, actions, mask) -> torch.Tensor:
+        return self.icm.intrinsic_reward(obs, next_obs, actions, self.curiosity_config.strength, mask=mask)
+
+    def make_env(self, env_config: SimConfig | None = None, num_envs: int | None = None, seed=None) -> InduceNavEnv:
+        return InduceNavEnv(
+            self.scenario,
+            env_config or self.env_config,
+            num_envs=num_envs or self.num_envs,
+            seed=self.seed if seed is None else seed,
+            device=self.device,
+        )
+
+    def modules(self) -> dict[str, torch.nn.Module]:
+        out = {"actor": self.actor_network, "value_model": self.value_model}
+        if self.icm is not None:
+            out["icm"] = self.icm
+        return out
+
+    def checkpoint(self, extra: dict | None = None) -> Checkpoint:
+        """Everything a resumed run needs: networks with their normalisers, optimiser, counters, RNG."""
+        return Checkpoint(
+            **self.modules(), optimizer=self.optimizer, counters=self.counters, rng=GlobalRNGState(), **(extra or {})
+        )
+
+    def schedules(self, total_frames: int) -> dict[str, Schedule]:
+        a = self.algo
+        return {
+            "learning_rate": Schedule(a.learning_rate, LR_FLOOR, total_frames, a.learning_rate_schedule),
+            "clip_epsilon": Schedule(a.clip_epsilon, EPSILON_FLOOR, total_frames, a.epsilon_schedule),
+            "entropy_coeff": Schedule(a.entropy_coeff, BETA_FLOOR, total_frames, a.beta_schedule),
+        }
+
+    def apply_schedules(self, schedules: dict[str, Schedule], frames: int) -> dict[str, float]:
+        values = {name: s(frames) for name, s in schedules.items()}
+        for group in self.optimizer.param_groups:
+            group["lr"] = values["learning_rate"]
+        self.loss.set_schedules(values["clip_epsilon"], values["entropy_coeff"])
+        return values
+
+    # ------------------------------------------------------------------ the loop
+    def fit(
+        self,
+        total_frames: int,
+        *,
+        env_config: SimConfig | None = None,
+        stage: str = "train",
+        checkpoint_dir: str | Path | None = None,
+        checkpoint_interval: int = 10,
+        resume: str | Path | None = None,
+        progress: bool = True,
+        max_episodes: int | None = None,
+    ) -> dict[str, float]:
+        """Train for `total_frames` env-steps (or until `max_episodes` episodes have ended).
+
+        Checkpoints go to `checkpoint_dir` every `checkpoint_interval` iterations and at the end;
+        `resume` (a checkpoint or that directory) continues a killed run where it stopped.
+        """
+        algo = self.algo
+        stage_state = {"frames": 0, "episodes": 0, "iterations": 0}
+        runner = RunCheckpointer(
+            self.checkpoint({"stage_state": stage_state}),
+            directory=checkpoint_dir,
+            interval=checkpoint_interval,
+            resume_path=resume,
+        )
+        runner.restore()
+        frames_left = total_frames - stage_state["frames"]
+        if frames_left <= 0 or (max_episodes is not None and stage_state["episodes"] >= max_episodes):
+            return {}
+        env = self.make_env(env_config, seed=self.seed + stage_state["iterations"])
+        collector = Collector(
+            env,
+            self.policy,
+            frames_per_batch=algo.frames_per_batch,
+            total_frames=-1,
+            device=self.device,
+            auto_register_policy_transforms=False,  # the policy is stateless (no recurrent state)
+        )
+        buffer = TensorDictReplayBuffer(
+            storage=LazyTensorStorage(algo.frames_per_batch, device=self.device),
+            sampler=SamplerWithoutReplacement(drop_last=True),
+            batch_size=algo.minibatch_size,
+        )
+        schedules = self.schedules(total_frames)
+        self.apply_schedules(schedules, stage_state["frames"])
+        bar = tqdm(total=total_frames, initial=stage_state["frames"], disable=not progress, desc=stage, unit="step")
+        metrics: dict[str, float] = {}
+        ready = time.perf_counter()
+        try:
+            for batch in collector:
+                start = time.perf_counter()
+                metrics = self._update(batch, buffer, self.counters["iterations"])
+                end = time.perf_counter()
+                metrics["time/collect_s"], metrics["time/update_s"] = start - ready, end - start
+                metrics["time/env_steps_per_s"] = batch.numel() / max(end - ready, 1e-9)
+                frames = batch.numel()
+                episodes = int(batch.get(("next", "done")).sum())
+                for counters in (self.counters, stage_state):
+                    counters["frames"] += frames
+                    counters["episodes"] += episodes
+                    counters["iterations"] += 1
+                self.counters["agent_steps"] += int(batch.get(("agents", "alive")).sum())
+                metrics.update(
+                    {f"schedule/{k}": v for k, v in self.apply_schedules(schedules, stage_state["frames"]).items()}
+                )
+                collector.update_policy_weights_()
+                self._log(metrics, stage)
+                bar.update(frames)
+                bar.set_postfix(
+                    {
+                        k.split("/")[-1]: f"{metrics[k]:.3g}"
+                        for k in ("episode/success_rate", "reward/team")
+                        if k in metrics
+                    }
+                )
+                runner.save(stage_state["iterations"])
+                ready = time.perf_counter()
+                if stage_state["frames"] >= total_frames or (
+                    max_episodes is not None and stage_state["episodes"] >= max_episodes
+                ):
+                    break
+        finally:
+            bar.close()
+            collector.shutdown()
+        runner.save(stage_state["iterations"], force=True)
+        return metrics
+
+    def _update(self, batch: TensorDictBase, buffer: TensorDictReplayBuffer, iteration: int) -> dict[str, float]:
+        """One iteration's learning from a collected batch `[num_envs, T]`."""
+        algo = self.algo
+        alive = batch.get(("agents", "alive")).squeeze(-1)
+        obs = batch.get(("agents", "observation"))
+        flat = flatten_observation(obs["rays"], obs["goal"], obs["status"])
+        self.actor_network.normalizer.update(flat, alive)
+        self.value_model.normalizer.update(flat, alive)
+        self.advantage(batch)
+        metrics = self._batch_metrics(batch)
+
+        buffer.empty()
+        buffer.extend(batch.reshape(-1))
+        sums: dict[str, float] = {}
+        steps = 0
+        for _epoch in range(algo.num_epochs):
+            for minibatch in buffer:
+                losses = self.loss(minibatch)
+                terms = {k: v for k, v in losses.items() if k.startswith("loss_")}
+                if self.icm is not None:
+                    icm_losses = self._icm_loss(minibatch)
+                    terms["loss_curiosity"] = icm_losses["loss"]
+                    losses.set("curiosity_forward", icm_losses["forward_loss"].detach())
+                    losses.set("curiosity_inverse", icm_losses["inverse_loss"].detach())
+                self._check_finite(terms, iteration, "loss")
+                total = sum(terms.values())
+                self.optimizer.zero_grad(set_to_none=True)
+                total.backward()
+                self._check_gradients(iteration)
+                if algo.max_grad_norm > 0:
+                    torch.nn.utils.clip_grad_norm_(
+                        [p for g in self.optimizer.param_groups for p in g["params"]], algo.max_grad_norm
+                    )
+                self.optimizer.step()
+                if self.icm is not None:
+                    self.icm.mark_updated()
+                for key, value in losses.items():
+                    sums[key] = sums.get(key, 0.0) + float(value.detach())
+                if self.icm is not None:
+                    sums["loss_curiosity"] = sums.get("loss_curiosity", 0.0) + float(terms["loss_curiosity"].detach())
+                steps += 1
+        self.counters["updates"] += steps
+        metrics.update({f"loss/{k}": v / max(steps, 1) for k, v in sums.items()})
+        return metrics
+
+    def _icm_loss(self, minibatch: TensorDictBase) -> dict[str, torch.Tensor]:
+        obs, nxt = minibatch.get(("agents", "observation")), minibatch.get(("next", "agents", "observation"))
+        mask = minibatch.get(("agents", "alive")).squeeze(-1) & minibatch.get(("next", "agents", "alive")).squeeze(-1)
+        return self.icm.loss(
+            flatten_observation(obs["rays"], obs["goal"], obs["status"]),
+            flatten_observation(nxt["rays"], nxt["goal"], nxt["status"]),
+            minibatch.get(("agents", "action")),
+            mask,
+        )
+
+    def _check_finite(self, terms: dict[str, torch.Tensor], iteration: int, what: str) -> None:
+        for name, value in terms.items():
+            if not torch.isfinite(value).all():
+                raise TrainingDivergedError(
+                    f"{what} term {name!r} is {value.item()} at iteration {iteration}; "
+                    "the run stops and its last checkpoint is kept"
+                )
+
+    def _check_gradients(self, iteration: int) -> None:
+        for owner, module in self.modules().items():
+            for name, p in module.named_parameters():
+                if p.grad is not None and not torch.isfinite(p.grad).all():
+                    raise TrainingDivergedError(
+                        f"gradient of {owner}.{name} is not finite at iteration {iteration}; "
+                        "the run stops and its last checkpoint is kept"
+                    )
+
+    @torch.no_grad()
+    def _batch_metrics(self, batch: TensorDictBase) -> dict[str, float]:
+        alive = batch.get(("agents", "alive")).squeeze(-1)
+        done = batch.get(("next", "done")).squeeze(-1)
+        target = batch.get(VALUE_TARGET_KEY)[..., 0]
+        value = batch.get("state_value")[..., 0].unsqueeze(-1).expand_as(target)
+        baseline = batch.get(("agents", "baseline"))[..., 0]
+        live_target, live_value = target[alive], value[alive]
+        var = live_target.var(unbiased=False)
+        out = {
+            "reward/individual": float(batch.get(("next", "agents", "reward")).squeeze(-1)[alive].mean()),
+            "reward/group": float(batch.get(("next", "group_reward")).mean()),
+            "value/extrinsic": float(live_value.mean()),
+            "baseline/extrinsic": float(baseline[alive].mean()),
+            "value/explained_variance": float(1 - (live_target - live_value).var(unbiased=False) / var)
+            if var > 0
+            else float("nan"),
+            "return/extrinsic": float(live_target.mean()),
+        }
+        if self.icm is not None:
+            out["reward/curiosity"] = float(batch.get(INTRINSIC_KEY).squeeze(-1)[alive].mean())
+            out["value/curiosity"] = float(batch.get("state_value")[..., 1].mean())
+            out["return/curiosity"] = float(batch.get(VALUE_TARGET_KEY)[..., 1][alive].mean())
+        if done.any():
+            ep = batch.get(("next", "episode"))[done]
+            agent_ep = batch.get(("next", "agents", "episode"))[done]
+            out.update(
+                {
+                    "episode/count": float(done.sum()),
+                    "episode/success_rate": float(ep["success"].float().mean()),
+                    "episode/convergence_time": float(ep["convergence_time"].mean()),
+                    "episode/collisions": float((ep["crashes_wall"] + ep["crashes_agent"]).float().mean()),
+                    "episode/voice_reminders": float(agent_ep["voice_reminders"].sum(-1).float().mean()),
+                    "episode/voice_reminders_target": float(agent_ep["voice_reminders"][:, 0].float().mean()),
+                    "episode/group_return": float(ep["group_return"].mean()),
+                    "episode/return": float(agent_ep["return"].mean()),
+                }
+            )
+        return out
+
+    def _log(self, metrics: dict[str, float], stage: str) -> None:
+        step = self.counters["frames"]
+        metrics["counters/frames"] = step
+        metrics["counters/agent_steps"] = self.counters["agent_steps"]
+        for logger in self.loggers:
+            for key, value in metrics.items():
+                if isinstance(value, float) and math.isnan(value):
+                    continue
+                logger.log_scalar(f"{stage}/{key}", value, step=step)
+
+    def config_dict(self) -> dict[str, Any]:
+        return {
+            "algo": asdict(self.algo),
+            "model": asdict(self.model_config),
+            "curiosity": asdict(self.curiosity_config),
+            "env": asdict(self.env_config),
+        }

@@ -1,0 +1,145 @@
+"""The training loop: learning on a small scenario, checkpoint and resume, divergence stop."""
+
+import math
+
+import pytest
+import torch
+from torchrl.envs.utils import ExplorationType, set_exploration_type
+
+from inducenav.sim import SimConfig
+from inducenav.training.config import algo_config, curiosity_config, model_config
+from inducenav.training.trainer import POCATrainer, TrainingDivergedError
+from tests.conftest import room
+
+# Two agents 1 m from their goals in an open room: 4 steps forward put them on goal.
+TWO_GOALS = room([((-0.5, 0.0, 0.0), (0.5, 0.0)), ((-0.5, 3.0, 0.0), (0.5, 3.0))], name="two_goals")
+
+
+def tiny_trainer(curiosity="off", seed=0, frames_per_batch=256, **algo):
+    return POCATrainer(
+        TWO_GOALS,
+        SimConfig.default(episode_length=4.0, inducement={"enabled": False}),
+        algo_config(frames_per_batch=frames_per_batch, minibatch_size=64, **algo),
+        model_config(
+            actor={"hidden_units": 32, "num_layers": 2, "hyper_units": 8},
+            critic={"hidden_units": 32, "num_layers": 1},
+        ),
+        curiosity_config(curiosity),
+        num_envs=8,
+        seed=seed,
+    )
+
+
+def evaluate(trainer, episodes=32):
+    """Mean team return per episode and success rate of the current stochastic policy."""
+    env = trainer.make_env(num_envs=episodes, seed=123)
+    with torch.no_grad(), set_exploration_type(ExplorationType.RANDOM):
+        td = env.rollout(env.world.max_steps, trainer.policy, break_when_any_done=False)
+    per_step = td["next", "agents", "reward"].squeeze(-1).sum(-1) + td["next", "group_reward"].squeeze(-1)
+    success = td["next", "episode", "success"][..., -1]
+    return float(per_step.sum(-1).mean()), float(success.float().mean())
+
+
+@pytest.mark.parametrize("curiosity", ["off", "on"])
+def test_a_seeded_tiny_run_improves_its_return(curiosity):
+    trainer = tiny_trainer(curiosity, learning_rate=1e-3, learning_rate_schedule="constant")
+    before, success_before = evaluate(trainer)
+    metrics = trainer.fit(256 * 24, progress=False)
+    after, success_after = evaluate(trainer)
+    # A random policy rarely gets both agents on goal; the trained one does (measured: success
+    # 0.1 -> 1.0, return -0.05 -> 0.0 without curiosity).
+    assert success_after >= 0.6 and success_after > success_before + 0.3, (success_before, success_after)
+    assert after > before + 0.02, (before, after)
+    for key in (
+        "loss/loss_objective",
+        "loss/loss_value",
+        "loss/loss_baseline",
+        "loss/entropy",
+        "value/explained_variance",
+        "episode/success_rate",
+        "schedule/learning_rate",
+    ):
+        assert key in metrics and math.isfinite(metrics[key]), key
+    if curiosity == "on":
+        assert metrics["loss/loss_curiosity"] > 0 and "reward/curiosity" in metrics
+
+
+def test_checkpoint_round_trip_resumes_identically(tmp_path):
+    first = tiny_trainer(seed=1)
+    first.fit(256 * 2, checkpoint_dir=tmp_path / "ckpt", checkpoint_interval=1, progress=False)
+    second = tiny_trainer(seed=99)  # different init: everything must come from the checkpoint
+    second.fit(256 * 2, checkpoint_dir=tmp_path / "ckpt", resume=tmp_path / "ckpt", progress=False)
+    for name, module in first.modules().items():
+        for (k, a), (_, b) in zip(
+            module.state_dict().items(), second.modules()[name].state_dict().items(), strict=True
+        ):
+            assert torch.equal(a, b), f"{name}.{k}"
+    assert first.counters == second.counters
+    assert first.optimizer.state_dict()["state"].keys() == second.optimizer.state_dict()["state"].keys()
+    # The next losses on the same batch are identical.
+    env = first.make_env(seed=7)
+    with torch.no_grad():
+        batch = env.rollout(32, first.policy, break_when_any_done=False)
+    losses = []
+    for trainer in (first, second):
+        data = batch.clone()
+        trainer.advantage(data)
+        losses.append(trainer.loss(data.reshape(-1)))
+    for key in ("loss_objective", "loss_value", "loss_baseline"):
+        assert torch.equal(losses[0][key], losses[1][key]), key
+
+
+class KillAt:
+    """A logger that kills the run (as a signal would) once a given number of frames is logged."""
+
+    def __init__(self, frames):
+        self.frames = frames
+
+    def log_scalar(self, name, value, step):
+        if step >= self.frames:
+            raise KeyboardInterrupt
+
+
+def test_a_killed_run_resumes_from_its_last_checkpoint_on_the_same_schedule(tmp_path):
+    whole = tiny_trainer(seed=2)
+    whole.fit(256 * 4, progress=False)
+    killed = tiny_trainer(seed=2)
+    killed.loggers = [KillAt(256 * 3)]
+    with pytest.raises(KeyboardInterrupt):
+        killed.fit(256 * 4, checkpoint_dir=tmp_path / "c", checkpoint_interval=1, progress=False)
+    resumed = tiny_trainer(seed=2)
+    metrics = resumed.fit(256 * 4, checkpoint_dir=tmp_path / "c", resume=tmp_path / "c", progress=False)
+    assert resumed.counters["frames"] == whole.counters["frames"] == 256 * 4
+    assert resumed.counters["iterations"] == 4
+    lr = resumed.optimizer.param_groups[0]["lr"]
+    assert lr == pytest.approx(whole.optimizer.param_groups[0]["lr"])
+    assert metrics["schedule/learning_rate"] == pytest.approx(lr)
+
+
+def test_nan_stops_the_run_naming_the_term_and_keeps_the_last_good_checkpoint(tmp_path):
+    trainer = tiny_trainer(seed=3)
+    trainer.fit(256, checkpoint_dir=tmp_path / "c", checkpoint_interval=1, progress=False)
+    saved = sorted((tmp_path / "c").iterdir())
+    with torch.no_grad():
+        for p in trainer.value_model.critic.parameters():
+            p.fill_(float("nan"))
+    with pytest.raises(TrainingDivergedError, match=r"'loss_\w+' is nan at iteration 1"):
+        trainer.fit(256 * 3, checkpoint_dir=tmp_path / "c2", checkpoint_interval=1, progress=False)
+    assert sorted((tmp_path / "c").iterdir()) == saved
+    good = tiny_trainer(seed=4)
+    good.fit(256, checkpoint_dir=tmp_path / "c", resume=tmp_path / "c", progress=False)
+    assert all(torch.isfinite(p).all() for p in good.value_model.parameters())
+
+
+def test_bad_algo_values_are_rejected_before_training():
+    with pytest.raises(ValueError, match="minibatch_size"):
+        tiny_trainer(frames_per_batch=32)
+    with pytest.raises(ValueError, match="frames_per_batch"):
+        POCATrainer(
+            TWO_GOALS,
+            SimConfig.default(),
+            algo_config(frames_per_batch=250),
+            model_config(),
+            curiosity_config("off"),
+            num_envs=8,
+        )
