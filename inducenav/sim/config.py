@@ -28,7 +28,7 @@ class ConfigError(ValueError):
     """A configuration value is missing, unknown, of the wrong type or out of range."""
 
 
-@dataclasses.dataclass(frozen=True)
+@dataclasses.dataclass
 class AgentConfig:
     width: float
     depth: float
@@ -47,14 +47,14 @@ class AgentConfig:
         return math.hypot(self.depth / 2.0, self.width / 2.0)
 
 
-@dataclasses.dataclass(frozen=True)
+@dataclasses.dataclass
 class SensorConfig:
     n_rays: int
     fov_deg: float
     ray_length: float
 
 
-@dataclasses.dataclass(frozen=True)
+@dataclasses.dataclass
 class InducementConfig:
     enabled: bool
     radius: float
@@ -66,7 +66,7 @@ class InducementConfig:
     inducee_min_displacement: float
 
 
-@dataclasses.dataclass(frozen=True)
+@dataclasses.dataclass
 class RewardConfig:
     on_goal_per_second: float
     collision: float
@@ -77,7 +77,7 @@ class RewardConfig:
     group_penalty_per_second: float
 
 
-@dataclasses.dataclass(frozen=True)
+@dataclasses.dataclass
 class SimConfig:
     dt: float
     substeps: int

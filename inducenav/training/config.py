@@ -17,7 +17,7 @@ from inducenav.objectives.schedules import SCHEDULES
 from inducenav.sim.config import CONF_DIR, ConfigError, build_dataclass, merge
 
 
-@dataclasses.dataclass(frozen=True)
+@dataclasses.dataclass
 class AlgoConfig:
     gamma: float
     lmbda: float
@@ -58,7 +58,7 @@ class AlgoConfig:
             raise ConfigError(f"algo.max_grad_norm={self.max_grad_norm} must be >= 0 (0 disables clipping)")
 
 
-@dataclasses.dataclass(frozen=True)
+@dataclasses.dataclass
 class ActorConfig:
     hidden_units: int
     num_layers: int
@@ -67,7 +67,7 @@ class ActorConfig:
     hyper_rank: int
 
 
-@dataclasses.dataclass(frozen=True)
+@dataclasses.dataclass
 class CriticConfig:
     hidden_units: int
     num_layers: int
@@ -75,7 +75,7 @@ class CriticConfig:
     count_feature: bool
 
 
-@dataclasses.dataclass(frozen=True)
+@dataclasses.dataclass
 class ModelConfig:
     normalize: bool
     actor: ActorConfig
@@ -96,7 +96,7 @@ class ModelConfig:
             )
 
 
-@dataclasses.dataclass(frozen=True)
+@dataclasses.dataclass
 class CuriosityConfig:
     enabled: bool
     strength: float

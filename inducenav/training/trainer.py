@@ -21,7 +21,7 @@ from typing import Any
 
 import torch
 from tensordict import TensorDictBase
-from torchrl.checkpoint import Checkpoint, GlobalRNGState, RunCheckpointer
+from torchrl.checkpoint import Checkpoint, GlobalRNGState, RunCheckpointer, resolve_checkpoint_path
 from torchrl.collectors import Collector
 from torchrl.data import LazyTensorStorage, SamplerWithoutReplacement, TensorDictReplayBuffer
 from tqdm.auto import tqdm
@@ -173,6 +173,14 @@ class POCATrainer:
         return Checkpoint(
             **self.modules(), optimizer=self.optimizer, counters=self.counters, rng=GlobalRNGState(), **(extra or {})
         )
+
+    def load(self, path: str | Path) -> Path:
+        """Restore networks, normalisers, optimiser and counters from a checkpoint (or the newest
+        in a checkpoint directory), e.g. to start stage 2 from the end of stage 1."""
+        resolved = resolve_checkpoint_path(path)
+        checkpoint = self.checkpoint()
+        checkpoint.load(resolved, components=set(self.modules()) | {"optimizer", "counters"})
+        return resolved
 
     def schedules(self, total_frames: int) -> dict[str, Schedule]:
         a = self.algo

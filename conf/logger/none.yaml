@@ -1,0 +1,1 @@
+# No logger (the run folder still gets its results and checkpoints).

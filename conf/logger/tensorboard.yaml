@@ -1,0 +1,2 @@
+tensorboard:
+  enabled: true

@@ -1,0 +1,151 @@
+"""The whole run's configuration as Hydra structured configs (the schema in Hydra's ConfigStore).
+
+The numbers live in `conf/` (one YAML per group option); the dataclasses here and in
+`inducenav.sim.config` / `inducenav.training.config` declare every key and its type, so a typo
+or a wrong type fails at composition naming the key, and `validate` runs the semantic checks
+before anything is built.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from dataclasses import field
+from typing import Any
+
+from hydra.core.config_store import ConfigStore
+from omegaconf import MISSING, DictConfig, OmegaConf
+
+from inducenav.sim.config import SPAWN_VARIANTS, ConfigError, SimConfig
+from inducenav.training.config import AlgoConfig, CuriosityConfig, ModelConfig
+
+
+@dataclasses.dataclass
+class ScenarioConfig:
+    """A scenario layout (ENV_SPEC format); `path`, when set, loads that file instead."""
+
+    name: str = MISSING
+    n_agents: int = MISSING
+    room: list[float] = MISSING
+    agents: list[dict[str, list[float]]] = MISSING
+    walls: list[list[float]] = field(default_factory=list)
+    random_spawn: dict[str, list[float]] | None = None
+    path: str | None = None
+
+
+@dataclasses.dataclass
+class WandbConfig:
+    project: str = MISSING
+    mode: str = MISSING  # offline (default: no account, no network) | online | disabled
+
+
+@dataclasses.dataclass
+class CSVConfig:
+    enabled: bool = True
+
+
+@dataclasses.dataclass
+class TensorboardConfig:
+    enabled: bool = True
+
+
+@dataclasses.dataclass
+class LoggerConfig:
+    """Each present entry is one logger: `logger=[csv,wandb]` enables both, `logger=none` none."""
+
+    wandb: WandbConfig | None = None
+    csv: CSVConfig | None = None
+    tensorboard: TensorboardConfig | None = None
+
+
+@dataclasses.dataclass
+class BudgetConfig:
+    num_envs: int = MISSING  # environments stepped together
+    stage1_frames: int = MISSING  # env-steps of stage 1 (random spawns)
+    stage2_episodes: int = MISSING  # episodes of stage 2 (set spawns)
+    test_episodes: int = MISSING  # evaluation episodes on the set spawn
+    checkpoint_interval: int = MISSING  # iterations between checkpoints
+
+
+@dataclasses.dataclass
+class ProtocolConfig:
+    stage1_spawn: str = MISSING  # random (the paper) | set (the "ideal" experiment)
+    stage2: bool = MISSING
+    test: bool = MISSING
+    deterministic_test: bool = MISSING  # the paper's inference samples actions: false
+
+
+@dataclasses.dataclass
+class InduceNavConfig:
+    name: str = MISSING
+    seed: int = MISSING
+    device: str = MISSING
+    progress: bool = MISSING
+    resume: str | None = None
+    protocol: ProtocolConfig = MISSING
+    scenario: ScenarioConfig = MISSING
+    env: SimConfig = MISSING
+    algo: AlgoConfig = MISSING
+    model: ModelConfig = MISSING
+    curiosity: CuriosityConfig = MISSING
+    logger: LoggerConfig = field(default_factory=LoggerConfig)
+    budget: BudgetConfig = MISSING
+
+
+def register_configs() -> None:
+    """Put the schema in Hydra's ConfigStore (`conf/config.yaml` names it in its defaults)."""
+    ConfigStore.instance().store(name="inducenav_schema", node=InduceNavConfig)
+
+
+register_configs()
+
+
+def to_objects(cfg: DictConfig) -> dict[str, Any]:
+    """Typed objects of every part of a composed config, after the semantic checks."""
+    env = SimConfig.from_dict(OmegaConf.to_container(cfg.env, resolve=True))
+    algo = AlgoConfig(**OmegaConf.to_container(cfg.algo, resolve=True))
+    model = OmegaConf.to_object(cfg.model)
+    curiosity = OmegaConf.to_object(cfg.curiosity)
+    budget = OmegaConf.to_object(cfg.budget)
+    protocol = OmegaConf.to_object(cfg.protocol)
+    validate(cfg, env, algo, model, curiosity, budget, protocol)
+    return {
+        "env": env,
+        "algo": algo,
+        "model": model,
+        "curiosity": curiosity,
+        "budget": budget,
+        "protocol": protocol,
+        "scenario": scenario_source(cfg),
+    }
+
+
+def scenario_source(cfg: DictConfig):
+    """What `World` loads: the file at `scenario.path`, or the composed layout."""
+    if cfg.scenario.get("path"):
+        return cfg.scenario.path
+    layout = OmegaConf.to_container(cfg.scenario, resolve=True)
+    layout.pop("path", None)
+    if layout.get("random_spawn") is None:
+        layout.pop("random_spawn", None)
+    return layout
+
+
+def validate(cfg, env, algo, model, curiosity, budget, protocol) -> None:
+    """Semantic checks, each naming the key, the value and what is allowed."""
+    from inducenav.sim.scenario import load_scenario
+
+    load_scenario(scenario_source(cfg), env)  # raises ScenarioError naming the problem
+    algo.validate(budget.num_envs)
+    model.validate()
+    curiosity.validate()
+    if protocol.stage1_spawn not in SPAWN_VARIANTS:
+        raise ConfigError(f"protocol.stage1_spawn={protocol.stage1_spawn!r} is not allowed: one of {SPAWN_VARIANTS}")
+    for key in ("num_envs", "stage1_frames", "test_episodes", "checkpoint_interval"):
+        if getattr(budget, key) <= 0:
+            raise ConfigError(f"budget.{key}={getattr(budget, key)!r} must be > 0")
+    if budget.stage2_episodes < 0:
+        raise ConfigError(f"budget.stage2_episodes={budget.stage2_episodes!r} must be >= 0")
+    if cfg.device not in ("cpu", "cuda") and not str(cfg.device).startswith("cuda:"):
+        raise ConfigError(f"device={cfg.device!r} is not allowed: cpu, cuda or cuda:N")
+    if cfg.logger.wandb is not None and cfg.logger.wandb.mode not in ("offline", "online", "disabled"):
+        raise ConfigError(f"logger.wandb.mode={cfg.logger.wandb.mode!r} is not allowed: offline, online or disabled")

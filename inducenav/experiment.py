@@ -1,0 +1,235 @@
+"""The paper's protocol for one experiment, in one run folder (DESIGN.md "Runs are folders").
+
+    stage 1: train on the random-spawn variant for budget.stage1_frames (the ideal: set spawns)
+    stage 2: continue on the set spawn for budget.stage2_episodes episodes
+    test:    evaluate budget.test_episodes episodes on the set spawn
+
+A run folder holds `config.yaml` (the resolved config), `meta.json` (git commit, package
+versions, machine), `logs/`, `stage1/` and `stage2/` (checkpoints and `result.json`), and
+`test/` (the evaluation). `resume=<run folder>` continues a killed run: a finished stage is
+not redone, an unfinished one restarts from its last checkpoint.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import platform
+import random
+import subprocess
+import time
+from importlib import metadata
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import torch
+from omegaconf import DictConfig, OmegaConf
+
+from inducenav.config import InduceNavConfig, to_objects
+from inducenav.sim.config import ConfigError
+
+RESULT_FILE = "result.json"
+
+
+def seed_everything(seed: int) -> None:
+    random.seed(seed)
+    np.random.seed(seed % 2**32)
+    torch.manual_seed(seed)
+
+
+def run_metadata() -> dict[str, Any]:
+    """What reproduces the run: the code's commit and the versions of what it ran on."""
+    repo = Path(__file__).resolve().parents[1]
+
+    def git(*args: str) -> str:
+        try:
+            return subprocess.run(["git", *args], cwd=repo, capture_output=True, text=True, timeout=10).stdout.strip()
+        except (OSError, subprocess.SubprocessError):
+            return ""
+
+    packages = {}
+    for name in ("inducenav", "torch", "torchrl", "tensordict", "numpy", "hydra-core", "pettingzoo", "wandb"):
+        try:
+            packages[name] = metadata.version(name)
+        except metadata.PackageNotFoundError:
+            packages[name] = None
+    return {
+        "git_commit": git("rev-parse", "HEAD") or None,
+        "git_dirty": bool(git("status", "--porcelain")),
+        "packages": packages,
+        "python": platform.python_version(),
+        "platform": platform.platform(),
+        "cpu_count": os.cpu_count(),
+        "torch_threads": torch.get_num_threads(),
+        "started": time.strftime("%Y-%m-%d %H:%M:%S"),
+    }
+
+
+def make_loggers(cfg: DictConfig, run_dir: Path) -> list:
+    """The torchrl loggers the config enables (`logger=[csv,wandb]`; `logger=none`)."""
+    from torchrl.record.loggers import CSVLogger, TensorboardLogger, WandbLogger
+
+    loggers = []
+    log_dir = run_dir / "logs"
+    if cfg.logger.csv is not None and cfg.logger.csv.enabled:
+        loggers.append(CSVLogger(exp_name=cfg.name, log_dir=str(log_dir / "csv")))
+    if cfg.logger.tensorboard is not None and cfg.logger.tensorboard.enabled:
+        loggers.append(TensorboardLogger(exp_name=cfg.name, log_dir=str(log_dir / "tensorboard")))
+    wandb = cfg.logger.wandb
+    if wandb is not None and wandb.mode != "disabled":
+        os.environ.setdefault("WANDB_SILENT", "true")
+        (log_dir / "wandb").mkdir(parents=True, exist_ok=True)
+        run_id = f"{cfg.name}-{run_dir.name}".replace("/", "-")
+        loggers.append(
+            WandbLogger(
+                exp_name=f"{cfg.name}/{run_dir.name}",
+                offline=wandb.mode == "offline",
+                save_dir=str(log_dir / "wandb"),
+                id=run_id,
+                project=wandb.project,
+                resume="allow",
+                config=OmegaConf.to_container(cfg, resolve=True),
+            )
+        )
+    return loggers
+
+
+def load_run_config(run_dir: Path) -> DictConfig:
+    """The saved config of a run folder, checked against the schema."""
+    path = run_dir / "config.yaml"
+    if not path.exists():
+        raise ConfigError(f"resume={str(run_dir)!r}: no config.yaml there; is it a run folder?")
+    return OmegaConf.merge(OmegaConf.structured(InduceNavConfig), OmegaConf.load(path))
+
+
+def build_trainer(cfg: DictConfig, loggers=()):
+    from inducenav.training.trainer import POCATrainer
+
+    objs = to_objects(cfg)
+    trainer = POCATrainer(
+        objs["scenario"],
+        objs["env"],
+        objs["algo"],
+        objs["model"],
+        objs["curiosity"],
+        num_envs=objs["budget"].num_envs,
+        seed=cfg.seed,
+        device=cfg.device,
+        loggers=loggers,
+    )
+    return trainer, objs
+
+
+def _has_checkpoint(directory: Path) -> bool:
+    return directory.is_dir() and any(p.name.startswith("checkpoint") for p in directory.iterdir())
+
+
+def _write_json(path: Path, data: dict) -> None:
+    path.parent.mkdir(parents=True, exist_ok=True)
+    path.write_text(json.dumps(data, indent=2, default=float))
+
+
+def run_experiment(cfg: DictConfig, run_dir: str | Path) -> float:
+    """Run (or resume) the protocol; returns the test success rate (the sweepers' objective)."""
+    run_dir = Path(run_dir)
+    progress = cfg.progress
+    if cfg.resume:
+        run_dir = Path(cfg.resume)
+        cfg = load_run_config(run_dir)
+        cfg.progress = progress
+    trainer, objs = build_trainer(cfg)  # every check runs here, before anything is written
+    seed_everything(cfg.seed)
+    run_dir.mkdir(parents=True, exist_ok=True)
+    if not (run_dir / "config.yaml").exists():
+        OmegaConf.save(cfg, run_dir / "config.yaml", resolve=True)
+        _write_json(run_dir / "meta.json", run_metadata())
+    trainer.loggers = make_loggers(cfg, run_dir)
+    budget, protocol, env = objs["budget"], objs["protocol"], objs["env"]
+    set_spawn = env.replace(spawn="set")
+    stages = [("stage1", env.replace(spawn=protocol.stage1_spawn), budget.stage1_frames, None)]
+    if protocol.stage2 and budget.stage2_episodes > 0:
+        # Episodes end at the time limit or earlier: budget the frames of full-length episodes.
+        frames = budget.stage2_episodes * set_spawn.max_steps
+        stages.append(("stage2", set_spawn, frames, budget.stage2_episodes))
+    last_checkpoints: Path | None = None
+    try:
+        for stage, stage_env, frames, episodes in stages:
+            stage_dir = run_dir / stage
+            checkpoints = stage_dir / "checkpoints"
+            if (stage_dir / RESULT_FILE).exists():  # finished: not redone
+                last_checkpoints = checkpoints
+                continue
+            if last_checkpoints is not None and not _has_checkpoint(checkpoints):
+                trainer.load(last_checkpoints)  # start from the end of the previous stage
+            start = time.perf_counter()
+            metrics = trainer.fit(
+                frames,
+                env_config=stage_env,
+                stage=stage,
+                checkpoint_dir=checkpoints,
+                checkpoint_interval=budget.checkpoint_interval,
+                resume=checkpoints if _has_checkpoint(checkpoints) else None,
+                progress=progress,
+                max_episodes=episodes,
+            )
+            _write_json(
+                stage_dir / RESULT_FILE,
+                {"metrics": metrics, "counters": dict(trainer.counters), "wall_time_s": time.perf_counter() - start},
+            )
+            last_checkpoints = checkpoints
+        if not protocol.test:
+            return float("nan")
+        test_dir = run_dir / "test"
+        if not (test_dir / "metrics.json").exists():
+            if last_checkpoints is not None:
+                trainer.load(last_checkpoints)
+            from inducenav.evaluation import evaluate, format_summary
+
+            metrics = evaluate(
+                trainer.policy,
+                objs["scenario"],
+                set_spawn,
+                test_dir,
+                episodes=budget.test_episodes,
+                deterministic=protocol.deterministic_test,
+                seed=cfg.seed + 1_000_003,
+            )
+            print(format_summary(metrics))
+            for logger in trainer.loggers:
+                for key in ("success_rate", "convergence_time", "collisions_per_50_episodes", "voice_reminders_target"):
+                    if isinstance(metrics.get(key), dict) and metrics[key].get("mean") is not None:
+                        logger.log_scalar(f"test/{key}", float(metrics[key]["mean"]), step=trainer.counters["frames"])
+        metrics = json.loads((test_dir / "metrics.json").read_text())
+        return float(metrics["success_rate"]["mean"])
+    finally:
+        for logger in trainer.loggers:
+            experiment = getattr(logger, "experiment", None)
+            if hasattr(experiment, "finish"):
+                experiment.finish()
+
+
+def find_run_dir(path: Path) -> Path:
+    for candidate in (path, *path.parents):
+        if (candidate / "config.yaml").exists():
+            return candidate
+    raise FileNotFoundError(f"{str(path)!r} is not inside a run folder (no config.yaml found above it)")
+
+
+def load_policy(path: str | Path):
+    """`(policy, scenario, set-spawn env config, run dir)` of a run folder or one of its
+    checkpoints: the newest checkpoint of the last stage that has one, unless one is given."""
+    path = Path(path)
+    run_dir = find_run_dir(path)
+    cfg = load_run_config(run_dir)
+    trainer, objs = build_trainer(cfg)
+    if path == run_dir:
+        for stage in ("stage2", "stage1"):
+            if _has_checkpoint(run_dir / stage / "checkpoints"):
+                trainer.load(run_dir / stage / "checkpoints")
+                break
+        else:
+            raise FileNotFoundError(f"run folder {str(run_dir)!r} has no checkpoint yet")
+    else:
+        trainer.load(path)
+    return trainer.policy, objs["scenario"], objs["env"].replace(spawn="set"), run_dir

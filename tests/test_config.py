@@ -1,0 +1,126 @@
+"""Hydra composition: every experiment, overrides, type errors and semantic checks."""
+
+from pathlib import Path
+
+import pytest
+from hydra import compose, initialize_config_dir
+from hydra.errors import ConfigCompositionException, MissingConfigException
+from omegaconf import OmegaConf
+
+import inducenav.config  # noqa: F401  (registers the schema)
+from inducenav.config import to_objects
+from inducenav.sim import ConfigError, ScenarioError
+
+CONF = str(Path(__file__).resolve().parents[1] / "conf")
+EXPERIMENTS = {
+    # name: (scenario, inducement, stage-1 spawn, curiosity strength)
+    "s1_ideal": ("s1", False, "set", 0.02),
+    "s1_no_inducement": ("s1", False, "random", 0.02),
+    "s1_inducement": ("s1", True, "random", 0.02),
+    "s2_1_no_inducement": ("s2_1", False, "random", 0.02),
+    "s2_1_inducement": ("s2_1", True, "random", 0.02),
+    "s2_2_no_inducement": ("s2_2", False, "random", 0.02),
+    "s2_2_inducement": ("s2_2", True, "random", 0.02),
+    "s3_no_inducement": ("s3", False, "random", 0.06),
+    "s3_inducement": ("s3", True, "random", 0.06),
+}
+
+
+def composed(*overrides):
+    with initialize_config_dir(config_dir=CONF, version_base="1.3"):
+        return compose(config_name="config", overrides=list(overrides))
+
+
+def test_every_experiment_file_is_tested():
+    assert {p.stem for p in (Path(CONF) / "experiment").glob("*.yaml")} == set(EXPERIMENTS)
+
+
+@pytest.mark.parametrize("name", sorted(EXPERIMENTS))
+def test_each_experiment_composes_what_it_says(name):
+    scenario, inducement, spawn, strength = EXPERIMENTS[name]
+    cfg = composed(f"+experiment={name}")
+    assert cfg.name == name
+    assert cfg.scenario.name == scenario
+    assert cfg.env.inducement.enabled is inducement
+    assert cfg.protocol.stage1_spawn == spawn
+    assert cfg.curiosity.enabled is True and cfg.curiosity.strength == pytest.approx(strength)
+    objs = to_objects(cfg)
+    assert objs["env"].inducement.enabled is inducement
+    # Everything else is the shared default: the experiments differ only in what they state.
+    base = composed()
+    for group in ("algo", "model", "budget"):
+        assert OmegaConf.to_container(cfg[group]) == OmegaConf.to_container(base[group]), group
+
+
+@pytest.mark.parametrize("name", sorted(EXPERIMENTS))
+def test_curiosity_off_overrides_any_experiment(name):
+    cfg = composed(f"+experiment={name}", "curiosity=off")
+    assert cfg.curiosity.enabled is False
+    assert cfg.name == name
+
+
+def test_defaults_are_the_papers_stated_values():
+    cfg = composed()
+    assert cfg.model.actor.hidden_units == 256 and cfg.model.actor.num_layers == 3
+    assert cfg.model.actor.conditioning == "hyper"
+    assert cfg.env.episode_length == 30.0 and cfg.env.inducement.cooldown == 8.0
+    assert cfg.budget.test_episodes == 1000
+    paper = composed("budget=paper")
+    assert paper.budget.stage2_episodes == 3000 and paper.budget.stage1_frames == 7_500_000
+
+
+def test_loggers_compose_several_at_once_or_none():
+    cfg = composed("logger=[csv,tensorboard,wandb]")
+    assert cfg.logger.csv is not None and cfg.logger.tensorboard is not None and cfg.logger.wandb.mode == "offline"
+    cfg = composed("logger=none")
+    assert cfg.logger.csv is None and cfg.logger.tensorboard is None and cfg.logger.wandb is None
+
+
+@pytest.mark.parametrize(
+    "override,key",
+    [
+        ("env.dt=abc", "env.dt"),
+        ("env.agent.widht=1.0", "widht"),
+        ("algo.learning_rat=0.1", "learning_rat"),
+        ("model.actor.num_layers=three", "model.actor.num_layers"),
+        ("env.inducement.enabled=maybe", "env.inducement.enabled"),
+    ],
+)
+def test_typos_and_wrong_types_fail_at_composition_naming_the_key(override, key):
+    with pytest.raises(ConfigCompositionException) as info:
+        composed(override)
+    message = str(info.value) + str(info.value.__cause__)
+    assert key in message
+
+
+def test_an_unknown_group_option_fails():
+    with pytest.raises(MissingConfigException, match="scenario/s9"):
+        composed("scenario=s9")
+
+
+@pytest.mark.parametrize(
+    "override,error,match",
+    [
+        ("env.dt=-0.1", ConfigError, "env.dt=-0.1"),
+        ("algo.minibatch_size=4096", ConfigError, "algo.minibatch_size=4096"),
+        ("algo.frames_per_batch=1000", ConfigError, "algo.frames_per_batch=1000"),
+        ("budget.stage1_frames=0", ConfigError, "budget.stage1_frames=0"),
+        ("protocol.stage1_spawn=sometimes", ConfigError, "protocol.stage1_spawn"),
+        ("model.critic.num_heads=3", ConfigError, "num_heads"),
+        ("curiosity.gamma=1.5", ConfigError, "curiosity.gamma"),
+        ("device=tpu", ConfigError, "device='tpu'"),
+        ("scenario.path=/nonexistent/room.yaml", ScenarioError, "room.yaml"),
+    ],
+)
+def test_semantic_checks_fail_before_anything_is_built(override, error, match):
+    with pytest.raises(error, match=match):
+        to_objects(composed(override))
+
+
+def test_scenario_path_loads_any_file(tmp_path):
+    room = tmp_path / "room.yaml"
+    room.write_text(
+        "name: mine\nn_agents: 1\nroom: [15.0, 15.0]\nagents:\n  - {spawn: [0.0, 0.0, 0.0], goal: [3.0, 0.0]}\n"
+    )
+    objs = to_objects(composed(f"scenario.path={room}"))
+    assert objs["scenario"] == str(room)
