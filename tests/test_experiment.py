@@ -1,0 +1,102 @@
+"""The protocol end to end on the smoke budget: run folder, reproducibility, resume."""
+
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+from hydra import compose, initialize_config_dir
+
+import inducenav.config  # noqa: F401
+from inducenav.experiment import load_policy, run_experiment
+
+CONF = str(Path(__file__).resolve().parents[1] / "conf")
+FAST = [
+    "budget=smoke",
+    "logger=[csv]",
+    "progress=false",
+    "model.actor.hidden_units=32",
+    "model.actor.num_layers=2",
+    "model.critic.hidden_units=32",
+    "model.critic.num_layers=1",
+    "budget.test_episodes=12",
+]
+
+
+def composed(*overrides):
+    with initialize_config_dir(config_dir=CONF, version_base="1.3"):
+        return compose(config_name="config", overrides=[*FAST, *overrides])
+
+
+@pytest.fixture(scope="module")
+def smoke_run(tmp_path_factory):
+    run_dir = tmp_path_factory.mktemp("runs") / "s3"
+    value = run_experiment(composed("+experiment=s3_inducement", "seed=5"), run_dir)
+    return run_dir, value
+
+
+def test_the_run_folder_is_complete(smoke_run):
+    run_dir, value = smoke_run
+    for path in (
+        "config.yaml",
+        "meta.json",
+        "stage1/result.json",
+        "stage2/result.json",
+        "test/metrics.json",
+        "test/episodes.csv",
+        "logs/csv",
+    ):
+        assert (run_dir / path).exists(), path
+    assert any((run_dir / "stage1" / "checkpoints").iterdir())
+    meta = json.loads((run_dir / "meta.json").read_text())
+    assert meta["packages"]["torch"] and "git_commit" in meta
+    metrics = json.loads((run_dir / "test" / "metrics.json").read_text())
+    assert value == metrics["success_rate"]["mean"]
+    stage2 = json.loads((run_dir / "stage2" / "result.json").read_text())
+    assert stage2["counters"]["episodes"] >= 16  # stage 2 ran its budget of episodes
+
+
+def test_same_config_and_seed_give_the_same_test_metrics(smoke_run, tmp_path):
+    run_dir, _ = smoke_run
+    run_experiment(composed("+experiment=s3_inducement", "seed=5"), tmp_path / "again")
+    first = json.loads((run_dir / "test" / "metrics.json").read_text())
+    second = json.loads((tmp_path / "again" / "test" / "metrics.json").read_text())
+    for key in ("success_rate", "convergence_time", "collisions_per_50_episodes", "voice_reminders_per_episode"):
+        assert first[key] == second[key], key
+
+
+def test_resume_does_not_redo_finished_stages(smoke_run):
+    run_dir, _ = smoke_run
+    stamp = (run_dir / "stage1" / "result.json").stat().st_mtime_ns
+    (run_dir / "test" / "metrics.json").rename(run_dir / "test" / "metrics.old.json")
+    value = run_experiment(composed(f"resume={run_dir}"), "/nonexistent/ignored")
+    assert (run_dir / "stage1" / "result.json").stat().st_mtime_ns == stamp
+    old = json.loads((run_dir / "test" / "metrics.old.json").read_text())
+    assert value == old["success_rate"]["mean"]  # the same weights give the same test
+
+
+def test_load_policy_from_a_run_folder(smoke_run):
+    run_dir, _ = smoke_run
+    policy, scenario, env_config, found = load_policy(run_dir)
+    assert found == run_dir and env_config.spawn == "set" and env_config.inducement.enabled
+    assert scenario["name"] == "s3"
+
+
+def test_bad_override_on_the_command_line_fails_before_training(tmp_path):
+    out = subprocess.run(
+        [
+            sys.executable,
+            "-m",
+            "inducenav",
+            "+experiment=s3_inducement",
+            "algo.minibatch_size=100000",
+            f"hydra.run.dir={tmp_path / 'run'}",
+        ],
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
+    assert out.returncode != 0
+    assert "algo.minibatch_size=100000" in out.stderr
+    assert not (tmp_path / "run" / "stage1").exists()
