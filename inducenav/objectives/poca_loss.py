@@ -49,6 +49,17 @@ class POCALoss(LossModule):
 
     default_keys = _AcceptedKeys
     tensor_keys: _AcceptedKeys
+    in_keys = [
+        ("agents", "observation"),
+        ("agents", "action_mask"),
+        ("agents", "action"),
+        ("agents", "action_log_prob"),
+        ("agents", "alive"),
+        ADVANTAGE_KEY,
+        VALUE_TARGET_KEY,
+        BASELINE_KEY,
+        STATE_VALUE_KEY,
+    ]
     out_keys = [
         "loss_objective",
         "loss_value",

@@ -1,0 +1,257 @@
+"""Sweeps (`sweeps/`): every file composes, and the real CLI runs a basic multirun and an Optuna search.
+
+The two smoke sweeps run `python -m inducenav --config-dir sweeps -m ...` in a subprocess, as a
+user would, on the smoke budget with tiny networks and without stage 2 (the protocol itself,
+stage 2 included, is tested in test_experiment.py); the whole file takes about a minute on a
+quiet 2-core machine.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+import yaml
+from hydra import compose, initialize_config_dir
+from hydra.core.override_parser.overrides_parser import OverridesParser
+from omegaconf import OmegaConf
+
+import inducenav.config  # noqa: F401  (registers the schema)
+import inducenav.experiment
+from inducenav.config import to_objects
+
+ROOT = Path(__file__).resolve().parents[1]
+CONF = ROOT / "conf"
+SWEEPS = ROOT / "sweeps"
+EXPERIMENTS = sorted(p.stem for p in (CONF / "experiment").glob("*.yaml"))
+SWEEP_FILES = {"sweep/paper_study.yaml", "sweep/optuna.yaml", "hydra/launcher/local.yaml", "hydra/launcher/slurm.yaml"}
+OPTUNA_KEYS = {"algo.learning_rate", "algo.entropy_coeff", "algo.lmbda", "curiosity.strength"}
+# The smoke budget, tiny networks, no stage 2: a protocol run in a few seconds.
+FAST = [
+    "budget=smoke",
+    "progress=false",
+    "protocol.stage2=false",
+    "model.actor.hidden_units=32",
+    "model.actor.num_layers=2",
+    "model.critic.hidden_units=32",
+    "model.critic.num_layers=1",
+    "budget.test_episodes=10",
+]
+
+
+def plugin_installed(name: str) -> bool:
+    return any((Path(p) / "hydra_plugins" / name).is_dir() for p in sys.path if p)
+
+
+needs_optuna = pytest.mark.skipif(
+    not plugin_installed("hydra_optuna_sweeper"), reason="the sweep extra is not installed: pip install -e '.[sweep]'"
+)
+
+
+def composed(*overrides: str):
+    """The config with `sweeps/` on the search path, as `--config-dir sweeps` puts it."""
+    with initialize_config_dir(config_dir=str(CONF), version_base="1.3"):
+        return compose(
+            config_name="config",
+            overrides=[f"hydra.searchpath=[file://{SWEEPS}]", *overrides],
+            return_hydra_config=True,
+        )
+
+
+def cli(cwd: Path, *args: str, timeout: float = 420, check: bool = True) -> subprocess.CompletedProcess:
+    """`python -m inducenav --config-dir sweeps -m <args>` in `cwd`."""
+    env = {**os.environ, "PYTHONPATH": os.pathsep.join(filter(None, [str(ROOT), os.environ.get("PYTHONPATH")]))}
+    env.setdefault("WANDB_MODE", "disabled")
+    result = subprocess.run(
+        [sys.executable, "-m", "inducenav", "--config-dir", str(SWEEPS), "-m", *args],
+        cwd=cwd,
+        env=env,
+        capture_output=True,
+        text=True,
+        timeout=timeout,
+    )
+    if check:
+        assert result.returncode == 0, f"exit {result.returncode}\n{result.stdout[-3000:]}\n{result.stderr[-5000:]}"
+    return result
+
+
+def read_success_rate(job: Path) -> float:
+    """The test success rate in a run folder's `test/metrics.json`."""
+    return float(json.loads((job / "test" / "metrics.json").read_text())["success_rate"]["mean"])
+
+
+def job_dirs(sweep_dir: Path) -> list[Path]:
+    return sorted((p for p in sweep_dir.iterdir() if p.is_dir() and not p.name.startswith(".")), key=lambda p: p.name)
+
+
+# --- every file composes ---------------------------------------------------------------------
+
+
+def test_every_file_under_sweeps_is_tested():
+    files = {str(p.relative_to(SWEEPS)) for p in SWEEPS.rglob("*.yaml")} - {"wandb_sweep.yaml"}
+    assert files == SWEEP_FILES
+
+
+def test_paper_study_composes_and_covers_every_experiment_and_seed():
+    cfg = composed("+sweep=paper_study")
+    assert cfg.hydra.sweeper._target_.endswith("BasicSweeper")
+    params = OmegaConf.to_container(cfg.hydra.sweeper.params)
+    overrides = OverridesParser.create().parse_overrides([f"{k}={v}" for k, v in params.items()])
+    swept = {o.get_key_element(): list(o.sweep_string_iterator()) for o in overrides}
+    # `+experiment` is a valid sweeper key: the override appends the experiment group.
+    assert sorted(swept["+experiment"]) == EXPERIMENTS and len(EXPERIMENTS) == 9
+    assert swept["seed"] == ["0", "1", "2"]
+
+
+@pytest.mark.parametrize(
+    "narrowed,experiments,seeds",
+    [
+        ([], EXPERIMENTS, range(3)),  # the file's grid: 27 jobs
+        (["+experiment=s3_no_inducement,s3_inducement", "seed=4"], ["s3_no_inducement", "s3_inducement"], [4]),
+    ],
+    ids=["all_27_jobs", "narrowed_on_the_command_line"],
+)
+def test_paper_study_launches_its_grid_through_the_cli(tmp_path, narrowed, experiments, seeds):
+    # device=tpu stops every job at the config check (nothing trains): the job folders show
+    # what the sweep launched. Hydra reports the failures, so the exit status is not 0.
+    sweep_dir = tmp_path / "multirun"
+    result = cli(
+        tmp_path,
+        "+sweep=paper_study",
+        *narrowed,
+        f"hydra.sweep.dir={sweep_dir}",
+        "device=tpu",
+        "logger=none",
+        check=False,
+    )
+    assert result.returncode != 0 and "device='tpu'" in result.stderr
+    names = [p.name for p in job_dirs(sweep_dir)]
+    expected = {f"{e}_seed{s}" for e in experiments for s in seeds}
+    assert len(names) == len(expected) and {n.split("_", 1)[1] for n in names} == expected
+
+
+@needs_optuna
+def test_optuna_sweep_composes():
+    cfg = composed("+sweep=optuna", "+experiment=s3_inducement")
+    sweeper = cfg.hydra.sweeper
+    assert sweeper._target_.endswith("OptunaSweeper")
+    assert sweeper.sampler._target_ == "optuna.samplers.TPESampler" and sweeper.sampler.seed is not None
+    assert sweeper.direction == "maximize" and sweeper.n_jobs == 1 and sweeper.n_trials > 2
+    assert sweeper.study_name == "s3_inducement"
+    assert set(sweeper.params) == OPTUNA_KEYS
+
+
+@needs_optuna
+@pytest.mark.parametrize("end", [0, 1])
+def test_optuna_search_space_ends_are_valid_configs(end):
+    """Each key of the search space is a real config key and both ends of each range pass the checks."""
+    params = composed("+sweep=optuna").hydra.sweeper.params
+    values = []
+    for key, text in params.items():
+        (override,) = OverridesParser.create().parse_overrides([f"{key}={text}"])
+        interval = override.value()
+        assert "log" in interval.tags or key == "algo.lmbda"
+        values.append(f"{key}={(interval.start, interval.end)[end]}")
+    to_objects(composed("+experiment=s3_inducement", *values))
+
+
+@pytest.mark.parametrize(
+    "name,plugin,target",
+    [("local", "hydra_joblib_launcher", "JoblibLauncher"), ("slurm", "hydra_submitit_launcher", "SlurmLauncher")],
+)
+def test_launcher_presets_compose(name, plugin, target):
+    if not plugin_installed(plugin):
+        pytest.skip(f"{plugin} is not installed: pip install -e '.[sweep]'")
+    launcher = composed("+sweep=paper_study", f"hydra/launcher={name}").hydra.launcher
+    assert launcher._target_.endswith(target)
+    if name == "local":
+        assert launcher.n_jobs == 2
+    else:
+        assert launcher.timeout_min > 0 and launcher.cpus_per_task and launcher.mem_gb and launcher.array_parallelism
+        assert "partition" in launcher
+        setup = OmegaConf.to_container(launcher.setup, resolve=True)
+        assert f"export OMP_NUM_THREADS={launcher.cpus_per_task}" in setup
+
+
+def test_wandb_sweep_file_runs_the_module_with_hydra_overrides():
+    sweep = yaml.safe_load((SWEEPS / "wandb_sweep.yaml").read_text())
+    assert sweep["method"] == "bayes"
+    # The metric is what the test stage logs: `test/{key}` for key success_rate.
+    assert sweep["metric"] == {"name": "test/success_rate", "goal": "maximize"}
+    source = Path(inducenav.experiment.__file__).read_text()
+    assert 'f"test/{key}"' in source and '"success_rate"' in source
+    command = sweep["command"]
+    assert command[:4] == ["${env}", "${interpreter}", "-m", "inducenav"] and command[-1] == "${args_no_hyphens}"
+    assert set(sweep["parameters"]) == OPTUNA_KEYS
+    # What the agent would run: the fixed overrides, then `key=value` per sampled parameter.
+    sampled = [f"{key}={spec['min']}" for key, spec in sweep["parameters"].items()]
+    cfg = composed(*command[4:-1], *sampled)
+    assert cfg.logger.wandb.mode == "online"
+    objs = to_objects(cfg)
+    assert objs["algo"].learning_rate == sweep["parameters"]["algo.learning_rate"]["min"]
+
+
+# --- the smoke sweeps through the CLI ---------------------------------------------------------
+
+
+def test_two_job_basic_multirun(tmp_path):
+    # Two seeds with the basic sweeper, run side by side by the `local` joblib preset (Hydra's
+    # in-process launcher, one job after the other, where the sweep extra is not installed).
+    local = plugin_installed("hydra_joblib_launcher")
+    sweep_dir = tmp_path / "multirun"
+    launcher = ["hydra/launcher=local"] if local else []
+    cli(
+        tmp_path,
+        "+experiment=s3_inducement",
+        "seed=0,1",
+        f"hydra.sweep.dir={sweep_dir}",
+        "logger=[csv]",
+        *launcher,
+        *FAST,
+    )
+    jobs = job_dirs(sweep_dir)
+    assert [p.name for p in jobs] == ["0_s3_inducement_seed0", "1_s3_inducement_seed1"]
+    seeds = []
+    for job in jobs:
+        for path in ("config.yaml", "stage1/result.json", "test/metrics.json"):
+            assert (job / path).exists(), job / path
+        seeds.append(OmegaConf.load(job / "config.yaml").seed)
+        assert 0.0 <= read_success_rate(job) <= 1.0
+        # the metric that sweeps/wandb_sweep.yaml maximises is logged (here by the CSV logger)
+        assert list((job / "logs" / "csv").rglob("test/success_rate.csv")), "test/success_rate was not logged"
+        if local and "OMP_NUM_THREADS" not in os.environ and (os.cpu_count() or 1) >= 2:
+            # joblib gives each of the n_jobs=2 workers its share of the cores, not all of them
+            assert json.loads((job / "meta.json").read_text())["torch_threads"] <= os.cpu_count() // 2
+    assert seeds == [0, 1]
+
+
+@needs_optuna
+def test_two_trial_optuna_sweep(tmp_path):
+    sweep_dir = tmp_path / "multirun"
+    cli(
+        tmp_path,
+        "+sweep=optuna",
+        "+experiment=s3_inducement",
+        "hydra.sweeper.n_trials=2",
+        f"hydra.sweep.dir={sweep_dir}",
+        "logger=none",
+        *FAST,
+    )
+    results = OmegaConf.load(sweep_dir / "optimization_results.yaml")
+    assert 0.0 <= results.best_value <= 1.0
+    assert set(results.best_params) == OPTUNA_KEYS
+    jobs = job_dirs(sweep_dir)
+    assert [p.name for p in jobs] == ["0_s3_inducement_seed0", "1_s3_inducement_seed0"]
+    trials = []
+    for job in jobs:
+        assert (job / "test" / "metrics.json").exists(), job
+        cfg = OmegaConf.load(job / "config.yaml")
+        trials.append({key: OmegaConf.select(cfg, key) for key in OPTUNA_KEYS})
+        assert read_success_rate(job) <= results.best_value
+    assert trials[0] != trials[1]  # two different proposals
+    best = {key: float(value) for key, value in results.best_params.items()}
+    assert any(all(trial[k] == pytest.approx(best[k]) for k in OPTUNA_KEYS) for trial in trials)
