@@ -54,7 +54,9 @@ def test_the_run_folder_is_complete(smoke_run):
     metrics = json.loads((run_dir / "test" / "metrics.json").read_text())
     assert value == metrics["success_rate"]["mean"]
     stage2 = json.loads((run_dir / "stage2" / "result.json").read_text())
-    assert stage2["counters"]["episodes"] >= 16  # stage 2 ran its budget of episodes
+    stage1 = json.loads((run_dir / "stage1" / "result.json").read_text())
+    # Stage 2 ran its budget of episodes (counters are cumulative over the stages).
+    assert stage2["counters"]["episodes"] - stage1["counters"]["episodes"] >= 8
 
 
 def test_same_config_and_seed_give_the_same_test_metrics(smoke_run, tmp_path):
