@@ -295,3 +295,45 @@ def test_rsa_matches_hand_written_formula():
     torch.testing.assert_close(rsa(z2[None], mask[None])[0], got, atol=1e-9, rtol=1e-9)
     empty = rsa(z[None], torch.zeros(1, n, dtype=torch.bool))
     assert torch.equal(empty, torch.zeros(1, h, dtype=torch.float64))
+
+
+@pytest.mark.parametrize("n_sets,n_emb", [(6, 2), (3, 3), (1, 2), (4, 1)])
+def test_pool_sets_matches_explicitly_built_sets(n_sets, n_emb):
+    """`pool_sets` (sets never materialised; two code paths, S > C and S <= C) against building every set
+    and running the plain block on it, with partial and empty masks."""
+    torch.manual_seed(0)
+    h, n, batch = 16, 5, (3, 2)
+    rsa = ResidualSelfAttention(h, 4).double()
+    with torch.no_grad():
+        for p in rsa.parameters():
+            p.copy_(torch.randn_like(p))
+    z = torch.randn(*batch, n, n_emb, h, dtype=torch.float64) * 2
+    sel = torch.randint(0, n_emb, (n_sets, n))
+    mask = torch.rand(*batch, n) < 0.6
+    mask[0, 0] = False  # an empty set
+    mask[0, 1] = True  # a full one
+    got = rsa.pool_sets(z, sel, mask)
+    assert got.shape == (*batch, n_sets, h)
+    for s in range(n_sets):
+        z_s = z[..., torch.arange(n), sel[s], :]  # [*batch, N, h]: entity a as embedding sel[s, a]
+        torch.testing.assert_close(got[..., s, :], rsa(z_s, mask), atol=1e-10, rtol=1e-9)
+    assert torch.equal(got[0, 0], torch.zeros(n_sets, h, dtype=torch.float64))
+
+
+def test_float32_matches_float64():
+    """The training precision: value, baselines and every gradient within float32 round-off of float64."""
+    critic64 = make_critic()
+    critic32 = make_critic().float()
+    obs, actions, alive = make_inputs((16,), p_alive=0.7)
+    alive[0] = False
+    out64 = critic64(obs, actions, alive)
+    out32 = critic32(obs.float(), actions, alive)
+    for a, b in zip(out32, out64, strict=True):
+        torch.testing.assert_close(a.double(), b, atol=1e-4, rtol=1e-4)
+    (out64[0].square().sum() + out64[1].square().sum()).backward()
+    (out32[0].square().sum() + out32[1].square().sum()).backward()
+    for (name, p32), p64 in zip(critic32.named_parameters(), critic64.parameters(), strict=True):
+        scale = p64.grad.abs().max().item()
+        if name == "self_attn.fc_k.bias":  # exactly 0 in exact arithmetic (softmax is shift-invariant): noise
+            continue
+        torch.testing.assert_close(p32.grad.double(), p64.grad, atol=1e-4 * scale, rtol=0, msg=name)

@@ -62,12 +62,11 @@ class ResidualSelfAttention(nn.Module):
 
     Why its own class rather than `nn.MultiheadAttention`: ML-Agents' block differs in ways that change
     results (checklist 12.3) - LayerNorm without affine parameters, the residual added to the *normalised*
-    input, scores divided by sqrt(h) (the total width, not the head width), masked keys set to -1e6, the
+    input, scores divided by sqrt(h) (the total width, not the head width), masked keys given -1e6, the
     T-Fixup-style N(0, 0.125/h) init, and masked mean pooling with +1e-7.
 
-    The computation is split in two so that a caller can reuse work: `project` is position-wise (LayerNorm
-    and the Q/K/V projections act on each entity on its own), so it can run once per entity and its results
-    be gathered into many sets; `attend_pool` mixes the entities of a set. `forward` is the two in a row.
+    `pool_sets` runs many sets that share their entities at once (the POCA value and baselines: N + 1 sets
+    drawn from 2N embeddings) without materialising the sets; `forward` is the plain single-set case.
     """
 
     def __init__(self, embedding_size: int, num_heads: int = 4) -> None:
@@ -82,33 +81,80 @@ class ResidualSelfAttention(nn.Module):
         self.fc_v = _normal_linear(embedding_size, embedding_size, std)
         self.fc_out = _normal_linear(embedding_size, embedding_size, std)
 
-    def project(self, z: Tensor) -> tuple[Tensor, Tensor, Tensor, Tensor]:
-        """`z [*, N, h]` -> `(U, Q, K, V)`, each `[*, N, h]`, with U = LayerNorm(z)."""
-        u = _layer_norm(z)
-        return u, self.fc_q(u), self.fc_k(u), self.fc_v(u)
-
-    def attend_pool(self, u: Tensor, q: Tensor, k: Tensor, v: Tensor, mask: Tensor) -> Tensor:
-        """Multi-head attention over the entities present in `mask [*, N]` (bool), residual, LayerNorm,
-        masked mean pool -> `[*, h]`. A set with no entity present pools to exactly 0."""
-        *batch, n, h = u.shape
-
-        def heads(x: Tensor) -> Tensor:  # [*, N, h] -> [*, heads, N, head_size]
-            return x.reshape(*batch, n, self.num_heads, self.head_size).transpose(-2, -3)
-
-        scores = heads(q) @ heads(k).transpose(-1, -2) / math.sqrt(self.embedding_size)  # [*, heads, N, N]
-        # Replace (not add), as ML-Agents' (1 - M) * S + M * NEG_INF does for finite S; a row whose keys are all
-        # masked gets uniform weights (finite), and is dropped by the pooling below anyway.
-        scores = scores.masked_fill(~mask[..., None, None, :], MASKED_SCORE)
-        att = torch.softmax(scores, dim=-1) @ heads(v)  # [*, heads, N, head_size]
-        att = att.transpose(-2, -3).reshape(*batch, n, h)
-        out = _layer_norm(self.fc_out(att) + u)
-        num = torch.where(mask[..., None], out, 0.0).sum(dim=-2)
-        den = mask.sum(dim=-1, keepdim=True).to(out.dtype) + POOL_EPS
-        return num / den
-
     def forward(self, z: Tensor, mask: Tensor) -> Tensor:
-        """`z [*, N, h]`, `mask [*, N]` bool (True = entity present) -> pooled `[*, h]`."""
-        return self.attend_pool(*self.project(z), mask)
+        """`z [*, N, h]`, `mask [*, N]` bool (True = entity present) -> pooled `[*, h]`.
+        A set with no entity present pools to exactly 0."""
+        sel = torch.zeros(1, z.shape[-2], dtype=torch.long, device=z.device)
+        return self.pool_sets(z[..., None, :], sel, mask)[..., 0, :]
+
+    def pool_sets(self, z: Tensor, sel: Tensor, mask: Tensor) -> Tensor:
+        """Attention, residual, LayerNorm and masked mean pooling of S sets over the same N entities.
+
+        `z [*, N, C, h]`: C alternative embeddings of each entity; `sel [S, N]` long: set s holds embedding
+        `sel[s, a]` of entity a; `mask [*, N]` bool: entity present (in every set). Returns `[*, S, h]`.
+
+        Same numbers (up to float round-off) as building each set and running `forward` on it, but the sets
+        are never built: LayerNorm and Q/K/V run once per embedding (N*C rows, not S*N), every set's scores are
+        read off one [N*C, N*C] product per group and head, and sets select their embeddings by masking.
+        """
+        *batch, n, c, h = z.shape
+        s, nh, d, nc = sel.shape[0], self.num_heads, self.head_size, n * c
+        z = z.reshape(-1, nc, h)  # row e = a * C + (embedding index) holds embedding e % C of entity e // C
+        m = z.shape[0]
+        mask = mask.reshape(m, n)
+        row = torch.arange(n, device=z.device) * c + sel  # [S, N]: the row that set s uses for entity a
+
+        u = _layer_norm(z)
+        # One GEMM for Q, K and V (the weights are tiny next to the activations).
+        qkv = nn.functional.linear(
+            u,
+            torch.cat([self.fc_q.weight, self.fc_k.weight, self.fc_v.weight]),
+            torch.cat([self.fc_q.bias, self.fc_k.bias, self.fc_v.bias]),
+        ).view(m, nc, 3, nh, d)
+        q, k, v = qkv.unbind(2)  # [M, NC, heads, d] each
+        # Scores of every embedding against every embedding of the group (tiny), keys first: [M, heads, NC, NC],
+        # then each set's query columns. The set's keys are all NC embeddings, with those it does not hold masked
+        # like absent entities: they get exactly 0 weight, so each column is the softmax over the set's N keys.
+        # (Keys first because softmax over a short last dim is ~20x slower on CPU than over a middle one.)
+        g = k.transpose(1, 2) @ q.permute(0, 2, 3, 1)
+        held = sel.repeat_interleave(c, dim=1) == torch.arange(c, device=z.device).repeat(n)  # [S, NC]
+        keep = held.T & mask.repeat_interleave(c, dim=1)[:, :, None]  # [M, NC, S]
+        # The mask is added, where ML-Agents replaces ((1 - M) * S + M * NEG_INF): the same weights (exactly 0 for
+        # a masked key) whenever a set has a key left; a set with none pools to 0 below anyway. Adding saves two
+        # passes forward and backward, and folds in the 1/sqrt(h) scale.
+        key_bias = (~keep).to(u.dtype)[:, None, :, :, None] * MASKED_SCORE  # [M, 1, NC, S, 1]
+        trivial = s == 1 and c == 1  # one set holding the only embedding of each entity: nothing to gather
+        if not trivial:
+            # The sets' query columns, as a matmul with a one-hot [NC, S*N]: exact, and ~20x faster than
+            # index_select on CPU (forward + backward).
+            g = g @ (torch.arange(nc, device=z.device)[:, None] == row.flatten()).to(g.dtype)
+        scores = g.view(m, nh, nc, s, n)
+        att = torch.softmax(torch.add(key_bias, scores, alpha=1 / math.sqrt(self.embedding_size)), dim=2)
+        att = att.view(m, nh * nc, s * n)  # [M, (heads, key), (set, query)]
+
+        if s > c:
+            # Many sets over few embeddings (the baselines): fc_out(concat_heads(att @ V)) + U as ONE batched matmul
+            # per group with K = (heads + 1) * NC. fc_out is linear, so each head's values are projected first,
+            # P[hd, e] = W_out[:, hd] V[e, hd], on NC rows instead of S*N; the residual U of each set's own rows
+            # rides along as a one-hot extra "head".
+            w_out = self.fc_out.weight.view(h, nh, d).permute(1, 2, 0)  # [heads, d, h]
+            p = torch.bmm(v.permute(2, 0, 1, 3).reshape(nh, m * nc, d), w_out).view(nh, m, nc, h)
+            values = torch.cat([p.transpose(0, 1), u[:, None]], dim=1).view(m, (nh + 1) * nc, h)
+            own = (torch.arange(nc, device=z.device)[:, None] == row.flatten()).to(u.dtype)  # [NC, S*N]
+            weights = torch.cat([att, own.expand(m, nc, s * n)], dim=1)  # [M, (heads + 1) * NC, S*N]
+            out = torch.baddbmm(self.fc_out.bias, weights.transpose(1, 2), values)  # [M, S*N, h]
+        else:
+            # Few sets (the value alone): plain att @ V per head, then fc_out, is fewer FLOPs.
+            o = att.view(m, nh, nc, s * n).transpose(-1, -2) @ v.transpose(1, 2)  # [M, heads, S*N, d]
+            out = self.fc_out(o.transpose(1, 2).reshape(m, s * n, h))
+            out = out + (u if trivial else u.index_select(1, row.flatten()))
+        out = _layer_norm(out)
+
+        # Masked mean over each set's entities as one matmul with block-diagonal weights [M, S, S*N] (cheaper
+        # than S*M products of [1, N] x [N, h], in the backward pass especially).
+        pool = mask.to(u.dtype) / (mask.sum(dim=-1, keepdim=True).to(u.dtype) + POOL_EPS)  # [M, N]
+        pool = torch.eye(s, dtype=u.dtype, device=z.device)[:, :, None] * pool[:, None, None, :]  # [M, S, S, N]
+        return torch.bmm(pool.view(m, s, s * n), out).view(*batch, s, h)
 
 
 class POCACritic(nn.Module):
@@ -195,10 +241,12 @@ class POCACritic(nn.Module):
         return n
 
     def _heads(self, pooled: Tensor, n: Tensor) -> Tensor:
-        """pooled `[*, h]` -> MLP, count feature, value heads -> `[*, n_streams]`."""
+        """pooled `[*, h]`, live counts `n` (broadcastable to `[*]`) -> MLP, count feature, value heads ->
+        `[*, n_streams]`."""
         x = self.linear_encoder(pooled)
         if self.count_feature:
-            x = torch.cat([x, (2.0 * n / self.n_max - 1.0).to(x.dtype)[..., None]], dim=-1)
+            count = (2.0 * n / self.n_max - 1.0).to(x.dtype)[..., None].expand(*x.shape[:-1], 1)
+            x = torch.cat([x, count], dim=-1)
         return torch.cat([head(x) for head in self.value_heads], dim=-1)
 
     # ------------------------------------------------------------------ API
@@ -215,25 +263,20 @@ class POCACritic(nn.Module):
         baseline [*B, N, n_streams] (B_i(s, a_-i): agent i as an observation-only entity, every other LIVE
         agent j as an (observation, action) entity). Rows of dead agents in the baseline output are 0."""
         batch, obs, alive = self._flatten(obs, alive)
-        m, n_agents = alive.shape
+        n_agents = alive.shape[1]
         z_o = self.obs_encoder(obs)  # [M, N, h]
         z_oa = self.obs_action_encoder(torch.cat([obs, self._one_hot(actions, alive, obs.dtype)], dim=-1))
         n = self._update_count(alive)
 
-        # Value: every live agent as an observation-only entity.
-        p_o = self.self_attn.project(z_o)
-        value = self._heads(self.self_attn.attend_pool(*p_o, alive), n)
-
-        # Baselines: N leave-one-out sets as one batch [M*N, N, h]; set i holds z^o_i at slot i and z^oa_j at
-        # every slot j != i, with entity j present iff alive_j. LayerNorm and Q/K/V are per entity, so they are
-        # computed once for z^o and once for z^oa and gathered into the sets: same numbers, on 2N instead of N^2
-        # rows per group (about 20% off this call's forward + backward at N = 5, h = 256 on CPU).
-        p_oa = self.self_attn.project(z_oa)
-        self_slot = torch.eye(n_agents, dtype=torch.bool, device=obs.device)[None, :, :, None]  # [1, N(set), N, 1]
-        sets = [torch.where(self_slot, a[:, None], b[:, None]).flatten(0, 1) for a, b in zip(p_o, p_oa, strict=True)]
-        set_mask = alive[:, None, :].expand(m, n_agents, n_agents).flatten(0, 1)  # [M*N, N]
-        pooled = self.self_attn.attend_pool(*sets, set_mask)  # [M*N, h]
+        # N + 1 sets over the same entities, run together: set i < N (baseline of agent i) holds z^o_i and z^oa_j
+        # for every j != i; set N (the value) holds z^o_j for every j. Entity j is present iff alive_j in every
+        # set. The sets are never materialised (`pool_sets`), and all N + 1 share the MLP and heads call.
+        sel = torch.ones(n_agents + 1, n_agents, dtype=torch.long, device=obs.device)  # 1 = z^oa
+        sel[:n_agents].fill_diagonal_(0)
+        sel[n_agents] = 0
+        pooled = self.self_attn.pool_sets(torch.stack([z_o, z_oa], dim=2), sel, alive)  # [M, N + 1, h]
         # A live agent i's set holds exactly the live agents, so its count equals the value set's count.
-        baseline = self._heads(pooled, n.repeat_interleave(n_agents)).reshape(m, n_agents, self.n_streams)
-        baseline = torch.where(alive[..., None], baseline, 0.0)
+        out = self._heads(pooled, n[:, None])  # [M, N + 1, n_streams]
+        value = out[:, n_agents]
+        baseline = torch.where(alive[..., None], out[:, :n_agents], 0.0)
         return value.reshape(*batch, self.n_streams), baseline.reshape(*batch, n_agents, self.n_streams)
