@@ -65,8 +65,10 @@ def main() -> None:
     frames = args.frames_per_batch * len(rows)
     agent_steps = rows[-1]["counters/agent_steps"] - timer.rows[0]["counters/agent_steps"]
     peak_mb = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
-    print(f"scenario {args.scenario}, {args.envs} envs, 3 x 256 networks, 3 epochs, curiosity {args.curiosity}, "
-          f"torch threads {torch.get_num_threads()}")
+    print(
+        f"scenario {args.scenario}, {args.envs} envs, 3 x 256 networks, 3 epochs, curiosity {args.curiosity}, "
+        f"torch threads {torch.get_num_threads()}"
+    )
     print(f"{'agent-steps/s':>14} | {'env-steps/s':>11} | {'collect s/it':>12} | {'update s/it':>11} | {'peak MB':>8}")
     print(f"{'-' * 14}-+-{'-' * 11}-+-{'-' * 12}-+-{'-' * 11}-+-{'-' * 8}")
     print(

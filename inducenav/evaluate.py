@@ -1,0 +1,81 @@
+"""Test a trained run: `python -m inducenav.evaluate <run dir or checkpoint> [key=value ...]`.
+
+    python -m inducenav.evaluate runs/s3_inducement/seed0                 # 1000 stochastic episodes
+    python -m inducenav.evaluate runs/x/ckpt episodes=200 deterministic=true out=/tmp/test
+
+Loads the policy, its scenario and the set-spawn env config with
+`inducenav.experiment.load_policy`, runs the episodes batched (stochastic actions by default,
+as in the paper's inference), writes `episodes.csv`, `metrics.json`, `figures/*.png` and
+`episode.gif` to `<run dir>/test/` (or `out=`), and prints a summary table.
+"""
+
+from __future__ import annotations
+
+import sys
+from collections.abc import Sequence
+from pathlib import Path
+
+from inducenav.evaluation.cli import UsageError, nonnegative_int, parse_args, parse_bool, positive_int
+
+OPTIONS = {
+    "episodes": (positive_int, "number of episodes, default 1000"),
+    "deterministic": (parse_bool, "true|false, default false (sampled actions)"),
+    "seed": (int, "integer, default 0"),
+    "out": (str, "output directory, default <run dir>/test"),
+    "num_envs": (positive_int, "environments stepped together, default 250"),
+    "trajectories": (nonnegative_int, "episodes whose paths are drawn, default 20"),
+    "gif": (parse_bool, "true|false, default true"),
+    "bootstrap": (nonnegative_int, "bootstrap resamples, default 2000"),
+    "threads": (positive_int, "torch CPU threads while the episodes run, default 1"),
+}
+USAGE = "usage: python -m inducenav.evaluate <run dir or checkpoint> " + " ".join(f"[{k}=...]" for k in OPTIONS)
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    argv = list(sys.argv[1:] if argv is None else argv)
+    if any(a in ("-h", "--help") for a in argv):
+        print(USAGE)
+        for k, (_, desc) in OPTIONS.items():
+            print(f"  {k}=<{desc}>")
+        return 0
+    try:
+        positional, opts = parse_args(argv, OPTIONS)
+        if len(positional) != 1:
+            raise UsageError(f"expected one run directory or checkpoint, got {len(positional)}: {positional}")
+        path = Path(positional[0])
+        if not path.exists():
+            raise UsageError(f"{str(path)!r} does not exist")
+    except UsageError as err:
+        print(f"error: {err}\n{USAGE}", file=sys.stderr)
+        return 2
+
+    try:
+        from inducenav.experiment import load_policy
+    except ImportError as err:
+        print(f"error: cannot load runs: inducenav.experiment.load_policy is not available ({err})", file=sys.stderr)
+        return 1
+    from inducenav.evaluation import evaluate, format_summary
+
+    policy, scenario, env_config, run_dir = load_policy(path)
+    out = Path(opts.get("out") or Path(run_dir) / "test")
+    metrics = evaluate(
+        policy,
+        scenario,
+        env_config,
+        out,
+        episodes=opts.get("episodes", 1000),
+        deterministic=opts.get("deterministic", False),
+        seed=opts.get("seed", 0),
+        gif=opts.get("gif", True),
+        num_envs=opts.get("num_envs"),
+        trajectories=opts.get("trajectories", 20),
+        bootstrap=opts.get("bootstrap", 2000),
+        threads=opts.get("threads", 1),
+    )
+    print(format_summary(metrics))
+    print(f"wrote {out}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

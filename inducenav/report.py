@@ -1,0 +1,532 @@
+"""The report across runs: `python -m inducenav.report <run dirs or parent dirs...> [out=DIR]`.
+
+Finds runs (directories holding a `config.yaml` with `name`, `seed`, `scenario: {name}` and
+`env: {inducement: {enabled}}`), reads each one's `test/metrics.json` (written by
+`python -m inducenav.evaluate`), groups them by experiment name and seed, and writes
+`report.md`, `report.json` and figures to `out` (default `./report`):
+
+- the paper's results table: per situation and variant, convergence time, success, collisions
+  per 50 episodes and voice reminders per episode, as the mean over seeds with a 95% t-interval
+  (Student's t over the seeds' means, when there are >= 2 seeds) or, with a single seed, that
+  run's 95% bootstrap interval over its episodes; the paper's numbers beside ours;
+- Fig. 9 across situations: the target agent's voice reminders per episode, with the usage
+  histogram;
+- bar charts of convergence time, success and collisions per situation and variant.
+
+A run without test results is listed as such (and counted in its experiment's row), never
+dropped.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import sys
+from collections.abc import Iterable, Mapping, Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import yaml
+
+from inducenav.evaluation.cli import UsageError, parse_args
+from inducenav.evaluation.paper_results import (
+    COMPARED,
+    FIG9_ORDER,
+    PAPER_RESULTS,
+    RELATIVE_CLAIMS,
+    RELATIVE_CONVERGENCE,
+    SITUATION_LABELS,
+    SITUATIONS,
+    VARIANT_LABELS,
+    VARIANTS,
+)
+
+TEST_METRICS = Path("test") / "metrics.json"
+
+#: Two-sided 95% Student's t quantiles t_{0.975, df} for df = 1 .. 30.
+T_975 = (
+    12.7062, 4.3027, 3.1824, 2.7764, 2.5706, 2.4469, 2.3646, 2.3060, 2.2622, 2.2281,
+    2.2010, 2.1788, 2.1604, 2.1448, 2.1314, 2.1199, 2.1098, 2.1009, 2.0930, 2.0860,
+    2.0796, 2.0739, 2.0687, 2.0639, 2.0595, 2.0555, 2.0518, 2.0484, 2.0452, 2.0423,
+)  # fmt: skip
+Z_975 = 1.959963984540054
+
+#: Metrics summarised per experiment (the compared ones and a few more).
+SUMMARISED = (
+    *(m[0] for m in COMPARED),
+    "voice_reminders_per_episode",
+    "arrival_time_0",
+    "inducer_success_rate",
+    "inducee_success_rate",
+)
+
+
+def t_quantile(df: int) -> float:
+    """t_{0.975, df}: the table for df <= 30, a Cornish-Fisher expansion beyond (error < 1e-4)."""
+    if df < 1:
+        raise ValueError(f"df={df} must be >= 1")
+    if df <= len(T_975):
+        return T_975[df - 1]
+    z = Z_975
+    return z + (z**3 + z) / (4 * df) + (5 * z**5 + 16 * z**3 + 3 * z) / (96 * df**2)
+
+
+def t_interval(values: Sequence[float]) -> dict[str, float]:
+    """Mean and 95% t-interval of `values` (>= 2 of them)."""
+    x = np.asarray(values, dtype=np.float64)
+    if x.size < 2:
+        raise ValueError("a t-interval needs at least 2 values")
+    mean = float(x.mean())
+    half = t_quantile(x.size - 1) * float(x.std(ddof=1)) / math.sqrt(x.size)
+    return {"mean": mean, "ci_low": mean - half, "ci_high": mean + half}
+
+
+# ------------------------------------------------------------------------------------------ runs
+@dataclass
+class Run:
+    path: Path
+    name: str
+    seed: Any
+    scenario: str
+    variant: str
+    inducement: bool | None
+    metrics: dict[str, Any] | None = None
+    problem: str | None = None  # why there are no metrics
+
+
+@dataclass
+class Experiment:
+    name: str
+    scenario: str
+    variant: str
+    runs: list[Run] = field(default_factory=list)
+
+    @property
+    def tested(self) -> list[Run]:
+        return [r for r in self.runs if r.metrics is not None]
+
+
+def find_runs(paths: Iterable[str | Path]) -> list[Path]:
+    """Run directories at or below `paths` (a run holds `config.yaml`; hidden folders are skipped)."""
+    found: list[Path] = []
+    for p in map(Path, paths):
+        if not p.exists():
+            raise UsageError(f"{str(p)!r} does not exist")
+        if (p / "config.yaml").is_file():
+            found.append(p)
+            continue
+        if p.is_dir():
+            for cfg in sorted(p.rglob("config.yaml")):
+                rel = cfg.relative_to(p).parts[:-1]
+                if any(part.startswith(".") for part in rel) or "test" in rel:
+                    continue
+                found.append(cfg.parent)
+    out, seen = [], set()
+    for p in found:
+        key = p.resolve()
+        if key not in seen:
+            seen.add(key)
+            out.append(p)
+    return out
+
+
+def _variant(config: Mapping[str, Any], name: str, inducement: bool | None) -> str:
+    if isinstance(config.get("variant"), str):
+        return config["variant"]
+    if "ideal" in name.lower():
+        return "ideal"
+    if inducement is None:
+        return "unknown"
+    return "inducement" if inducement else "non_inducement"
+
+
+def load_run(path: Path) -> Run:
+    """A run's identity from its `config.yaml` and its test metrics (or why there are none)."""
+    try:
+        config = yaml.safe_load((path / "config.yaml").read_text()) or {}
+    except yaml.YAMLError as err:
+        config = {}
+        problem = f"unreadable config.yaml ({err.__class__.__name__})"
+    else:
+        problem = None
+    name = str(config.get("name") or path.name)
+    scenario = config.get("scenario")
+    scenario = str(scenario.get("name") if isinstance(scenario, Mapping) else scenario or "?")
+    inducement = ((config.get("env") or {}).get("inducement") or {}) if isinstance(config.get("env"), Mapping) else {}
+    enabled = inducement.get("enabled") if isinstance(inducement, Mapping) else None
+    enabled = None if enabled is None else bool(enabled)
+    run = Run(path, name, config.get("seed", "?"), scenario, _variant(config, name, enabled), enabled, problem=problem)
+    metrics_path = path / TEST_METRICS
+    if not metrics_path.is_file():
+        run.problem = run.problem or "missing test results"
+        return run
+    try:
+        run.metrics = json.loads(metrics_path.read_text())
+        if not isinstance(run.metrics, dict) or not isinstance(run.metrics.get("success_rate"), dict):
+            raise KeyError("no success_rate aggregate")
+    except (json.JSONDecodeError, KeyError, TypeError) as err:
+        run.metrics, run.problem = None, f"unreadable test/metrics.json ({err.__class__.__name__}: {err})"
+    return run
+
+
+def group(runs: Sequence[Run]) -> tuple[list[Experiment], list[tuple[Run, str]]]:
+    """Experiments by name, each with one run per seed; duplicates (same name and seed) set aside."""
+    experiments: dict[str, Experiment] = {}
+    duplicates: list[tuple[Run, str]] = []
+    for run in sorted(runs, key=lambda r: (r.name, str(r.seed), str(r.path))):
+        exp = experiments.setdefault(run.name, Experiment(run.name, run.scenario, run.variant))
+        same = [r for r in exp.runs if str(r.seed) == str(run.seed)]
+        if same:
+            # Prefer a tested run over an untested one; otherwise keep the first.
+            if same[0].metrics is None and run.metrics is not None:
+                exp.runs[exp.runs.index(same[0])] = run
+                duplicates.append((same[0], f"duplicate of seed {run.seed}; {run.path} used"))
+            else:
+                duplicates.append((run, f"duplicate of seed {run.seed}; {same[0].path} used"))
+            continue
+        exp.runs.append(run)
+    order = {s: i for i, s in enumerate(SITUATIONS)}
+    vorder = {v: i for i, v in enumerate(VARIANTS)}
+    exps = sorted(
+        experiments.values(),
+        key=lambda e: (order.get(e.scenario, len(order)), e.scenario, vorder.get(e.variant, len(vorder)), e.name),
+    )
+    return exps, duplicates
+
+
+def summarise(exp: Experiment, metric: str) -> dict[str, Any] | None:
+    """Mean and 95% interval of `metric` for an experiment, and how the interval was made."""
+    values = []
+    for r in exp.tested:
+        m = r.metrics.get(metric)
+        if m and m.get("mean") is not None:
+            values.append((r, m))
+    if not values:
+        return None
+    if len(values) == 1:
+        r, m = values[0]
+        return {**{k: m[k] for k in ("mean", "ci_low", "ci_high")}, "n": 1, "method": "bootstrap", "seeds": [r.seed]}
+    return {
+        **t_interval([m["mean"] for _, m in values]),
+        "n": len(values),
+        "method": "t",
+        "seeds": [r.seed for r, _ in values],
+        "values": [m["mean"] for _, m in values],
+    }
+
+
+def usage_histogram(exp: Experiment) -> np.ndarray | None:
+    """Mean over seeds of the fraction of episodes in which the target used k reminders."""
+    hists = []
+    for r in exp.tested:
+        h = r.metrics.get("counts", {}).get("voice_reminders_target_histogram")
+        if h:
+            h = np.asarray(h, dtype=np.float64)
+            hists.append(h / max(h.sum(), 1.0))
+    if not hists:
+        return None
+    width = max(len(h) for h in hists)
+    return np.mean([np.pad(h, (0, width - len(h))) for h in hists], axis=0)
+
+
+# --------------------------------------------------------------------------------------- figures
+def _plt():
+    import matplotlib
+
+    matplotlib.use("Agg", force=False)
+    import matplotlib.pyplot as plt
+
+    return plt
+
+
+VARIANT_COLORS = {"ideal": "#7f8c8d", "non_inducement": "#2864e6", "inducement": "#2ca05a"}
+
+
+def _bar_chart(exps: Sequence[Experiment], metric: str, label: str, scale: float, path: Path) -> Path | None:
+    """One bar per experiment (coloured by variant), grouped by situation; the paper's values as diamonds."""
+    plt = _plt()
+    situations = list(dict.fromkeys(e.scenario for e in exps))
+    if not any(summarise(e, metric) for e in exps):
+        return None
+    by_situation = {s: [e for e in exps if e.scenario == s] for s in situations}
+    most = max(len(v) for v in by_situation.values())
+    fig, ax = plt.subplots(figsize=(max(6.0, 1.3 * most * len(situations) + 2), 4.4), layout="constrained")
+    width = 0.8 / most
+    for i, s in enumerate(situations):
+        for k, e in enumerate(by_situation[s]):
+            xi = i - 0.4 + width * (k + 0.5)
+            color = VARIANT_COLORS.get(e.variant, "0.5")
+            summ = summarise(e, metric)
+            if summ is not None:
+                mean = summ["mean"] * scale
+                err = np.maximum([[mean - summ["ci_low"] * scale], [summ["ci_high"] * scale - mean]], 0.0)
+                ax.bar(xi, mean, width * 0.9, color=color, alpha=0.9, label=VARIANT_LABELS.get(e.variant, e.variant))
+                ax.errorbar(xi, mean, yerr=err, color="black", capsize=3, lw=1)
+            else:
+                ax.text(xi, 0, "no\nresults", ha="center", va="bottom", fontsize=7, color="0.4")
+            paper = PAPER_RESULTS.get((s, e.variant), {}).get(metric)  # already in display units
+            if paper is not None:
+                ax.plot(xi, paper, marker="D", color="black", ms=6, ls="", label="paper")
+    ax.set_xticks(np.arange(len(situations)))
+    ax.set_xticklabels([SITUATION_LABELS.get(s, s) for s in situations])
+    ax.set_ylabel(label)
+    ax.grid(alpha=0.3, axis="y")
+    handles, labels = ax.get_legend_handles_labels()
+    uniq = dict(zip(labels, handles, strict=True))
+    rank = {VARIANT_LABELS.get(v, v): i for i, v in enumerate(VARIANTS)}
+    keys = sorted(uniq, key=lambda k: rank.get(k, len(rank)))
+    if keys:
+        ax.legend([uniq[k] for k in keys], keys, fontsize=9)
+    ax.set_title(f"{label} per situation and variant (95% intervals)")
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path
+
+
+def _fig9(exps: Sequence[Experiment], path: Path) -> Path | None:
+    plt = _plt()
+    shown = [e for e in exps if any(r.inducement for r in e.tested)]  # models that can use the reminder
+    if not shown:
+        return None
+    fig, (left, right) = plt.subplots(1, 2, figsize=(11, 4.2), layout="constrained")
+    labels = [f"{SITUATION_LABELS.get(e.scenario, e.scenario).split(' ')[0]}\n{e.name}" for e in shown]
+    x = np.arange(len(shown))
+    for i, e in enumerate(shown):
+        summ = summarise(e, "voice_reminders_target")
+        if summ is None:
+            continue
+        err = [[summ["mean"] - summ["ci_low"]], [summ["ci_high"] - summ["mean"]]]
+        left.bar(i, summ["mean"], 0.7, color=VARIANT_COLORS.get(e.variant, "0.5"), edgecolor="black")
+        left.errorbar(i, summ["mean"], yerr=np.maximum(err, 0), color="black", capsize=3, lw=1)
+    left.set_xticks(x)
+    left.set_xticklabels(labels, fontsize=8)
+    left.set_ylabel("voice reminders per episode (target)")
+    left.set_title("Fig. 9: target agent's voice reminder usage")
+    left.grid(alpha=0.3, axis="y")
+    width = 0.8 / len(shown)
+    for i, e in enumerate(shown):
+        h = usage_histogram(e)
+        if h is None:
+            continue
+        k = np.arange(len(h))
+        right.bar(k - 0.4 + width * (i + 0.5), h * 100.0, width * 0.95, label=labels[i].replace("\n", " "))
+    right.set_xticks(np.arange(max((len(h) for e in shown if (h := usage_histogram(e)) is not None), default=1)))
+    right.set_xlabel("voice reminders used by the target in an episode")
+    right.set_ylabel("episodes (%)")
+    right.set_title("usage distribution (mean over seeds)")
+    right.legend(fontsize=8)
+    right.grid(alpha=0.3, axis="y")
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path
+
+
+# ---------------------------------------------------------------------------------------- report
+def _fmt(summ: Mapping[str, Any] | None, scale: float, digits: int) -> str:
+    if summ is None:
+        return "n/a"
+    f = f"{{:.{digits}f}}"
+    return f"{f.format(summ['mean'] * scale)} [{f.format(summ['ci_low'] * scale)}, {f.format(summ['ci_high'] * scale)}]"
+
+
+def _paper(value: float | None) -> str:
+    return "not given" if value is None else f"{value:g}"
+
+
+DIGITS = {"convergence_time": 2, "success_rate": 1, "collisions_per_50_episodes": 2, "voice_reminders_target": 2}
+
+
+def _relative_section(exps: Sequence[Experiment]) -> list[str]:
+    """Non-inducement's convergence time relative to inducement's, per situation, with the paper's."""
+    lines = [
+        "## Inducement against non-inducement",
+        "",
+        "Convergence time of non-inducement relative to inducement, (t_non - t_ind) / t_ind: positive where",
+        "inducement is faster. Ours from the experiments' means (the first experiment of each variant).",
+        "",
+        "| situation | non-inducement (s) | inducement (s) | ours | paper |",
+        "|---|---|---|---|---|",
+    ]
+    rows = 0
+    for s in dict.fromkeys(e.scenario for e in exps):
+        means = {}
+        for v in ("non_inducement", "inducement"):
+            e = next((e for e in exps if e.scenario == s and e.variant == v), None)
+            summ = summarise(e, "convergence_time") if e is not None else None
+            means[v] = None if summ is None else summ["mean"]
+        paper = RELATIVE_CONVERGENCE.get(s)
+        if means["non_inducement"] is None and means["inducement"] is None and paper is None:
+            continue
+        ours = (
+            f"{(means['non_inducement'] - means['inducement']) / means['inducement'] * 100:+.1f} %"
+            if None not in means.values() and means["inducement"] > 0
+            else "n/a"
+        )
+        cells = [SITUATION_LABELS.get(s, s)]
+        cells += ["n/a" if means[v] is None else f"{means[v]:.2f}" for v in ("non_inducement", "inducement")]
+        cells += [ours, "not given" if paper is None else f"{paper:+g} %"]
+        lines.append("| " + " | ".join(cells) + " |")
+        rows += 1
+    return [*lines, ""] if rows else []
+
+
+def build_report(paths: Sequence[str | Path], out: str | Path) -> dict[str, Any]:
+    """Find, read and group the runs; write `report.md`, `report.json` and the figures to `out`."""
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    runs = [load_run(p) for p in find_runs(paths)]
+    exps, duplicates = group(runs)
+    figures = {}
+    for metric, label, unit, scale in COMPARED[:3]:
+        p = _bar_chart(exps, metric, f"{label} ({unit})" if unit else label, scale, out / f"{metric}.png")
+        if p:
+            figures[metric] = p.name
+    p = _fig9(exps, out / "fig9_voice_usage.png")
+    if p:
+        figures["fig9"] = p.name
+
+    rows = []
+    for e in exps:
+        row = {
+            "experiment": e.name,
+            "situation": e.scenario,
+            "variant": e.variant,
+            "seeds": [r.seed for r in e.runs],
+            "seeds_tested": [r.seed for r in e.tested],
+            "missing": [str(r.path) for r in e.runs if r.metrics is None],
+            "metrics": {m: summarise(e, m) for m in SUMMARISED},
+            "paper": {m[0]: PAPER_RESULTS.get((e.scenario, e.variant), {}).get(m[0]) for m in COMPARED},
+            "paper_notes": PAPER_RESULTS.get((e.scenario, e.variant), {}).get("notes"),
+        }
+        rows.append(row)
+
+    lines = ["# Results across runs", ""]
+    lines += [
+        f"{len(runs)} runs in {len(exps)} experiments; {sum(len(e.tested) for e in exps)} with test results.",
+        "",
+        "Ours: mean over seeds with a 95% Student's t-interval over the seeds' means when an experiment has",
+        "two or more seeds with test results (`t`); with one seed, that run's 95% percentile-bootstrap interval",
+        "over its test episodes (`bootstrap`). Paper: the numbers its text gives (1,000 inference episodes);",
+        "'not given' where it gives none (see the notes). Collisions per 50 episodes (the paper's 'episode",
+        "summary'); voice reminders per episode of the target (white) agent, 0 by construction without",
+        "inducement. t-intervals are not clipped to a metric's range (with 2 seeds, t = 12.7 makes them wide).",
+        "",
+    ]
+    header = ["situation", "variant", "experiment", "seeds", "interval"]
+    for _, label, unit, _ in COMPARED:
+        header += [f"{label}{f' ({unit})' if unit else ''}", "paper"]
+    lines.append("| " + " | ".join(header) + " |")
+    lines.append("|" + "---|" * len(header))
+    for e, row in zip(exps, rows, strict=True):
+        tested = len(e.tested)
+        seeds = f"{tested}/{len(e.runs)}" + (" (missing test results)" if tested < len(e.runs) else "")
+        methods = {row["metrics"][m[0]]["method"] for m in COMPARED if row["metrics"][m[0]]}
+        interval = ("t" if "t" in methods else "bootstrap") if methods else "—"
+        cells = [SITUATION_LABELS.get(e.scenario, e.scenario), VARIANT_LABELS.get(e.variant, e.variant), e.name,
+                 seeds, interval]  # fmt: skip
+        for metric, _, _, scale in COMPARED:
+            d = DIGITS[metric]
+            cells.append(_fmt(row["metrics"][metric], scale, d) if tested else "missing test results")
+            cells.append(_paper(row["paper"][metric]))
+        lines.append("| " + " | ".join(cells) + " |")
+    lines.append("")
+    lines += _relative_section(exps)
+
+    more = [("voice_reminders_per_episode", "voice reminders / ep. (all agents)", 1.0, 2),
+            ("arrival_time_0", "arrival time, target (s)", 1.0, 2),
+            ("inducer_success_rate", "inducer success (%)", 100.0, 1),
+            ("inducee_success_rate", "inducee success (%)", 100.0, 1)]  # fmt: skip
+    lines += ["## Further metrics", ""]
+    lines.append("| experiment | " + " | ".join(m[1] for m in more) + " |")
+    lines.append("|---|" + "---|" * len(more))
+    for e, row in zip(exps, rows, strict=True):
+        cells = [e.name] + [
+            _fmt(row["metrics"][m], s, d) if e.tested else "missing test results" for m, _, s, d in more
+        ]
+        lines.append("| " + " | ".join(cells) + " |")
+    lines.append("")
+
+    lines += [
+        "## Per run",
+        "",
+        "| experiment | seed | path | status | success (%) | convergence time (s) |",
+        "|---|---|---|---|---|---|",
+    ]
+    for e in exps:
+        for r in e.runs:
+            if r.metrics is None:
+                lines.append(f"| {e.name} | {r.seed} | `{r.path}` | {r.problem} | | |")
+            else:
+                m = r.metrics
+                eps = r.metrics.get("episodes", r.metrics.get("counts", {}).get("episodes", "?"))
+                lines.append(
+                    f"| {e.name} | {r.seed} | `{r.path}` | tested ({eps} episodes) | "
+                    f"{_fmt(m.get('success_rate'), 100.0, 1)} | {_fmt(m.get('convergence_time'), 1.0, 2)} |"
+                )
+    lines.append("")
+    missing = [r for r in runs if r.metrics is None]
+    if missing:
+        lines += ["## Runs missing test results", ""]
+        lines += [f"- `{r.path}` ({r.name}, seed {r.seed}): {r.problem}" for r in missing]
+        lines.append("")
+    if duplicates:
+        lines += ["## Duplicate runs (same experiment and seed), not used", ""]
+        lines += [f"- `{r.path}`: {why}" for r, why in duplicates]
+        lines.append("")
+
+    lines += ["## Figures", ""]
+    captions = {
+        "convergence_time": "Group convergence time (30 s for failures) per situation and variant; diamonds: paper.",
+        "success_rate": "Success rate per situation and variant; diamonds: paper.",
+        "collisions_per_50_episodes": "Collisions per 50 episodes per situation and variant; diamonds: paper.",
+        "fig9": "Fig. 9 across situations: the target agent's voice reminders per episode (paper ordering: "
+        + " > ".join(SITUATION_LABELS[s].split(" ")[0] for s in FIG9_ORDER)
+        + ").",
+    }
+    for key, name in figures.items():
+        lines += [f"![{key}]({name})", "", captions[key], ""]
+    lines += ["## The paper's results in its words", ""]
+    lines += [f"- {c}" for c in RELATIVE_CLAIMS]
+    notes = [(k, v["notes"]) for k, v in PAPER_RESULTS.items() if v.get("notes")]
+    lines += [""] + [f"- {SITUATION_LABELS[s]}, {VARIANT_LABELS[v]}: {n}" for (s, v), n in notes]
+    lines.append("")
+    (out / "report.md").write_text("\n".join(lines))
+    result = {
+        "experiments": rows,
+        "missing": [{"path": str(r.path), "experiment": r.name, "seed": r.seed, "problem": r.problem} for r in missing],
+        "duplicates": [{"path": str(r.path), "why": why} for r, why in duplicates],
+        "figures": figures,
+    }
+    (out / "report.json").write_text(json.dumps(result, indent=2, default=str) + "\n")
+    return result
+
+
+OPTIONS = {"out": (str, "output directory, default ./report")}
+USAGE = "usage: python -m inducenav.report <run dirs or parent dirs...> [out=DIR]"
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    argv = list(sys.argv[1:] if argv is None else argv)
+    if any(a in ("-h", "--help") for a in argv):
+        print(USAGE)
+        return 0
+    try:
+        paths, opts = parse_args(argv, OPTIONS)
+        if not paths:
+            raise UsageError("no run directories given")
+        result = build_report(paths, opts.get("out", "report"))
+    except UsageError as err:
+        print(f"error: {err}\n{USAGE}", file=sys.stderr)
+        return 2
+    out = Path(opts.get("out", "report"))
+    n = len(result["experiments"])
+    print(f"wrote {out / 'report.md'} ({n} experiments, {len(result['missing'])} runs missing test results)")
+    for m in result["missing"]:
+        print(f"  missing test results: {m['path']} ({m['problem']})")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,146 @@
+"""The report across runs: grouping by experiment and seed, t-intervals, missing runs, figures, CLI."""
+
+from __future__ import annotations
+
+import json
+import math
+
+import pytest
+import yaml
+
+from inducenav.report import build_report, find_runs, main, t_interval, t_quantile
+from tests.test_evaluation import assert_png
+
+
+def make_run(root, name, seed, scenario, inducement, metrics=None):
+    """A run folder as the experiment code writes it; `metrics` {key: (mean, low, high)} for test results."""
+    run = root / f"{name}_seed{seed}"
+    run.mkdir(parents=True)
+    config = {
+        "name": name,
+        "seed": seed,
+        "scenario": {"name": scenario},
+        "env": {"inducement": {"enabled": inducement}},
+    }
+    (run / "config.yaml").write_text(yaml.safe_dump(config))
+    if metrics is not None:
+        data = {k: {"mean": m, "ci_low": lo, "ci_high": hi} for k, (m, lo, hi) in metrics.items()}
+        data |= {
+            "episodes": 1000,
+            "counts": {"episodes": 1000, "voice_reminders_target_histogram": [100, 300, 400, 200]},
+        }
+        (run / "test").mkdir()
+        (run / "test" / "metrics.json").write_text(json.dumps(data))
+    return run
+
+
+def fake_metrics(success, conv, collisions, reminders):
+    return {
+        "success_rate": (success, success - 0.02, success + 0.02),
+        "convergence_time": (conv, conv - 0.5, conv + 0.5),
+        "collisions_per_50_episodes": (collisions, collisions - 1, collisions + 1),
+        "voice_reminders_target": (reminders, reminders - 0.1, reminders + 0.1),
+        "voice_reminders_per_episode": (2 * reminders, 2 * reminders - 0.2, 2 * reminders + 0.2),
+        "arrival_time_0": (conv - 1, conv - 1.5, conv - 0.5),
+        "inducer_success_rate": (0.5, 0.4, 0.6),
+        "inducee_success_rate": (0.25, 0.2, 0.3),
+    }
+
+
+@pytest.fixture
+def runs(tmp_path):
+    root = tmp_path / "runs"
+    make_run(root, "s3_inducement", 0, "s3", True, fake_metrics(0.60, 20.0, 10.0, 2.0))
+    make_run(root, "s3_inducement", 1, "s3", True, fake_metrics(0.70, 18.0, 14.0, 2.5))
+    missing = make_run(root, "s3_inducement", 2, "s3", True)  # trained, never tested
+    make_run(root, "s3_no_inducement", 0, "s3", False, fake_metrics(0.03, 29.5, 11.0, 0.0))
+    make_run(root, "s1_ideal", 4, "s1", False, fake_metrics(1.0, 5.0, 0.0, 0.0))
+    return root, missing
+
+
+def test_t_quantiles():
+    assert t_quantile(1) == 12.7062 and t_quantile(30) == 2.0423
+    assert t_quantile(60) == pytest.approx(2.000298, abs=1e-4)
+    assert t_quantile(120) == pytest.approx(1.979930, abs=1e-4)
+    assert t_quantile(10**6) == pytest.approx(1.959964, abs=1e-5)
+    with pytest.raises(ValueError):
+        t_quantile(0)
+    ci = t_interval([1.0, 2.0, 3.0])
+    assert ci["mean"] == 2.0 and ci["ci_high"] - 2.0 == pytest.approx(4.3027 * 1.0 / math.sqrt(3))
+
+
+def test_the_report_of_fake_runs_has_the_right_means_and_intervals(runs, tmp_path):
+    root, missing = runs
+    out = tmp_path / "report"
+    result = build_report([root], out)
+    rows = {r["experiment"]: r for r in result["experiments"]}
+    assert list(rows) == ["s1_ideal", "s3_no_inducement", "s3_inducement"]  # situation, then variant order
+
+    ind = rows["s3_inducement"]
+    assert ind["situation"] == "s3" and ind["variant"] == "inducement"
+    assert ind["seeds"] == [0, 1, 2] and ind["seeds_tested"] == [0, 1] and ind["missing"] == [str(missing)]
+    # By hand: two seeds, df 1, t = 12.7062; half width = t * sd / sqrt(2), sd = |a - b| / sqrt(2).
+    for key, a, b in (("success_rate", 0.6, 0.7), ("convergence_time", 20.0, 18.0), ("voice_reminders_target", 2, 2.5)):
+        half = 12.7062 * (abs(a - b) / math.sqrt(2)) / math.sqrt(2)
+        m = ind["metrics"][key]
+        assert m["method"] == "t" and m["n"] == 2
+        assert m["mean"] == pytest.approx((a + b) / 2)
+        assert m["ci_low"] == pytest.approx((a + b) / 2 - half) and m["ci_high"] == pytest.approx((a + b) / 2 + half)
+    assert ind["paper"] == {
+        "convergence_time": 17.4,
+        "success_rate": 66.2,
+        "collisions_per_50_episodes": 13.2,
+        "voice_reminders_target": None,
+    }
+    # One seed: that run's bootstrap interval, as is.
+    non = rows["s3_no_inducement"]["metrics"]["success_rate"]
+    assert non["method"] == "bootstrap" and (non["mean"], non["ci_low"], non["ci_high"]) == (
+        0.03,
+        0.03 - 0.02,
+        0.03 + 0.02,
+    )
+    assert rows["s1_ideal"]["variant"] == "ideal" and rows["s1_ideal"]["paper"]["convergence_time"] == 5.3
+
+    md = (out / "report.md").read_text()
+    # success in %: 65.0 +- 63.5; convergence 19.00 +- 12.71
+    assert "65.0 [1.5, 128.5]" in md and "19.00 [6.29, 31.71]" in md
+    assert "| 66.2 |" in md and "| 17.4 |" in md and "| 2.45 |" in md and "not given" in md
+    assert "2/3 (missing test results)" in md
+    assert str(missing) in md and "## Runs missing test results" in md
+    assert result["missing"] == [
+        {"path": str(missing), "experiment": "s3_inducement", "seed": 2, "problem": "missing test results"}
+    ]
+    assert json.loads((out / "report.json").read_text())["missing"][0]["path"] == str(missing)
+    for name in ("convergence_time.png", "success_rate.png", "collisions_per_50_episodes.png", "fig9_voice_usage.png"):
+        assert f"]({name})" in md
+        assert_png(out / name)
+
+
+def test_an_experiment_with_no_tested_run_is_listed_not_dropped(tmp_path):
+    make_run(tmp_path, "s2_2_inducement", 0, "s2_2", True)
+    result = build_report([tmp_path], tmp_path / "report")
+    (row,) = result["experiments"]
+    assert row["seeds_tested"] == [] and all(v is None for v in row["metrics"].values())
+    md = (tmp_path / "report" / "report.md").read_text()
+    assert "missing test results" in md and "0/1" in md
+
+
+def test_runs_are_found_at_or_below_the_given_paths_and_hidden_folders_are_skipped(runs):
+    root, _ = runs
+    (root / "s1_ideal_seed4" / ".hydra").mkdir()
+    (root / "s1_ideal_seed4" / ".hydra" / "config.yaml").write_text("name: hydra\n")
+    found = find_runs([root, root / "s1_ideal_seed4"])
+    assert len(found) == 5 and all(p.parent == root for p in found)
+
+
+def test_the_cli(runs, tmp_path, capsys):
+    root, missing = runs
+    assert main([str(root), f"out={tmp_path / 'r'}"]) == 0
+    printed = capsys.readouterr().out
+    assert "3 experiments" in printed and str(missing) in printed
+    assert (tmp_path / "r" / "report.md").is_file()
+    assert main([str(root), "outt=x"]) == 2
+    assert "unknown option 'outt'" in capsys.readouterr().err
+    assert main([str(tmp_path / "nowhere")]) == 2
+    assert "does not exist" in capsys.readouterr().err
+    assert main([]) == 2
