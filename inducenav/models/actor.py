@@ -17,6 +17,7 @@ from torch import nn
 from torch.distributions import Categorical
 from torchrl.modules import ProbabilisticActor
 
+from inducenav.models.layers import kaiming_linear
 from inducenav.models.normalizer import RunningNormalizer
 
 OBS_KEYS = (("agents", "observation", "rays"), ("agents", "observation", "goal"), ("agents", "observation", "status"))
@@ -30,15 +31,6 @@ MASKED_LOGIT = -1e8  # ML-Agents: logits * mask - 1e8 * (1 - mask)
 def flatten_observation(rays: torch.Tensor, goal: torch.Tensor, status: torch.Tensor) -> torch.Tensor:
     """One vector per agent: rays (row-major), goal, status; `[*, R*5 + 2 + 3]`."""
     return torch.cat([rays.flatten(-2), goal, status], dim=-1)
-
-
-def kaiming_linear(in_features: int, out_features: int, gain: float = 1.0) -> nn.Linear:
-    """ML-Agents' `linear_layer` with KaimingHeNormal ('linear' nonlinearity) times `gain`, zero bias."""
-    layer = nn.Linear(in_features, out_features)
-    nn.init.kaiming_normal_(layer.weight, nonlinearity="linear")
-    layer.weight.data *= gain
-    nn.init.zeros_(layer.bias)
-    return layer
 
 
 class HyperNetwork(nn.Module):

@@ -22,35 +22,11 @@ from collections.abc import Sequence
 import torch
 from torch import Tensor, nn
 
+from inducenav.models.layers import kaiming_linear, normal_linear, xavier_linear
+
 MASKED_SCORE = -1e6  # ML-Agents `MultiHeadAttention.NEG_INF`: the score given to masked keys
 POOL_EPS = 1e-7  # ML-Agents `ResidualSelfAttention.EPSILON`: added to the pooling denominator
 LN_EPS = 1e-5  # ML-Agents `LayerNorm`: no affine parameters
-
-
-def _normal_linear(in_features: int, out_features: int, std: float) -> nn.Linear:
-    """ML-Agents `linear_layer(kernel_init=Normal, kernel_gain=std)`: W ~ N(0, std^2), zero bias."""
-    layer = nn.Linear(in_features, out_features)
-    nn.init.normal_(layer.weight, mean=0.0, std=std)
-    nn.init.zeros_(layer.bias)
-    return layer
-
-
-def _kaiming_linear(in_features: int, out_features: int, gain: float) -> nn.Linear:
-    """ML-Agents `linear_layer(kernel_init=KaimingHeNormal, kernel_gain=gain)`: std gain/sqrt(fan_in), zero bias."""
-    layer = nn.Linear(in_features, out_features)
-    nn.init.kaiming_normal_(layer.weight, nonlinearity="linear")
-    with torch.no_grad():
-        layer.weight.mul_(gain)
-    nn.init.zeros_(layer.bias)
-    return layer
-
-
-def _xavier_linear(in_features: int, out_features: int) -> nn.Linear:
-    """ML-Agents `linear_layer` defaults: Xavier-uniform weight, zero bias."""
-    layer = nn.Linear(in_features, out_features)
-    nn.init.xavier_uniform_(layer.weight)
-    nn.init.zeros_(layer.bias)
-    return layer
 
 
 def _layer_norm(x: Tensor) -> Tensor:
@@ -76,10 +52,10 @@ class ResidualSelfAttention(nn.Module):
         self.embedding_size, self.num_heads = embedding_size, num_heads
         self.head_size = embedding_size // num_heads
         std = math.sqrt(0.125 / embedding_size)
-        self.fc_q = _normal_linear(embedding_size, embedding_size, std)
-        self.fc_k = _normal_linear(embedding_size, embedding_size, std)
-        self.fc_v = _normal_linear(embedding_size, embedding_size, std)
-        self.fc_out = _normal_linear(embedding_size, embedding_size, std)
+        self.fc_q = normal_linear(embedding_size, embedding_size, std)
+        self.fc_k = normal_linear(embedding_size, embedding_size, std)
+        self.fc_v = normal_linear(embedding_size, embedding_size, std)
+        self.fc_out = normal_linear(embedding_size, embedding_size, std)
 
     def forward(self, z: Tensor, mask: Tensor) -> Tensor:
         """`z [*, N, h]`, `mask [*, N]` bool (True = entity present) -> pooled `[*, h]`.
@@ -196,15 +172,15 @@ class POCACritic(nn.Module):
         embed_std = math.sqrt(0.125 / h)  # T-Fixup: N(0, 0.125/h) regardless of fan-in
 
         # g: observation-only entities; f: (observation, one-hot action) entities.
-        self.obs_encoder = nn.Sequential(_normal_linear(obs_dim, h, embed_std), nn.SiLU())
-        self.obs_action_encoder = nn.Sequential(_normal_linear(obs_dim + sum(action_nvec), h, embed_std), nn.SiLU())
+        self.obs_encoder = nn.Sequential(normal_linear(obs_dim, h, embed_std), nn.SiLU())
+        self.obs_action_encoder = nn.Sequential(normal_linear(obs_dim + sum(action_nvec), h, embed_std), nn.SiLU())
         self.self_attn = ResidualSelfAttention(h, num_heads)
         layers: list[nn.Module] = []
         for _ in range(num_layers):
-            layers += [_kaiming_linear(h, h, gain=embed_std), nn.SiLU()]
+            layers += [kaiming_linear(h, h, gain=embed_std), nn.SiLU()]
         self.linear_encoder = nn.Sequential(*layers)
         head_in = h + 1 if count_feature else h
-        self.value_heads = nn.ModuleList(_xavier_linear(head_in, 1) for _ in range(n_streams))
+        self.value_heads = nn.ModuleList(xavier_linear(head_in, 1) for _ in range(n_streams))
 
         self.register_buffer("n_max", torch.ones(()))
         # One-hot without a loop or a host sync: column c of the flat one-hot is 1 iff action[branch[c]] == cls[c].

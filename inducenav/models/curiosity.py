@@ -24,33 +24,11 @@ from collections.abc import Sequence
 import torch
 from torch import Tensor, nn
 
+from inducenav.models.layers import linear_encoder, xavier_linear
+
 __all__ = ["ICM"]
 
 EPSILON = 1e-10
-
-
-def _kaiming_linear(in_features: int, out_features: int) -> nn.Linear:
-    layer = nn.Linear(in_features, out_features)
-    nn.init.kaiming_normal_(layer.weight, nonlinearity="linear")
-    nn.init.zeros_(layer.bias)
-    return layer
-
-
-def _xavier_linear(in_features: int, out_features: int) -> nn.Linear:
-    layer = nn.Linear(in_features, out_features)
-    nn.init.xavier_uniform_(layer.weight)
-    nn.init.zeros_(layer.bias)
-    return layer
-
-
-def _linear_encoder(in_features: int, num_layers: int, hidden_units: int) -> nn.Sequential:
-    """ML-Agents ``LinearEncoder``: ``[Linear(in→h), Swish] + (num_layers-1) x [Linear(h→h), Swish]``."""
-    if num_layers < 1:
-        raise ValueError(f"num_layers must be >= 1, got {num_layers}")
-    layers: list[nn.Module] = []
-    for i in range(num_layers):
-        layers += [_kaiming_linear(in_features if i == 0 else hidden_units, hidden_units), nn.SiLU()]
-    return nn.Sequential(*layers)
 
 
 class ICM(nn.Module):
@@ -86,14 +64,14 @@ class ICM(nn.Module):
         self.forward_weight = float(forward_weight)
         self.loss_multiplier = float(loss_multiplier)
 
-        self.state_encoder = _linear_encoder(self.obs_dim, num_layers, self.hidden_units)
+        self.state_encoder = linear_encoder(self.obs_dim, num_layers, self.hidden_units)
         self.forward_model = nn.Sequential(
-            _linear_encoder(self.hidden_units + self.action_flat_dim, 1, model_units),
-            _xavier_linear(model_units, self.hidden_units),
+            linear_encoder(self.hidden_units + self.action_flat_dim, 1, model_units),
+            xavier_linear(model_units, self.hidden_units),
         )
         self.inverse_model = nn.Sequential(
-            _linear_encoder(2 * self.hidden_units, 1, model_units),
-            _xavier_linear(model_units, self.action_flat_dim),
+            linear_encoder(2 * self.hidden_units, 1, model_units),
+            xavier_linear(model_units, self.action_flat_dim),
         )
         # Number of optimiser steps taken on `loss`; rewards are zero while it is 0 (ML-Agents' _has_updated_once).
         self.register_buffer("updates", torch.zeros((), dtype=torch.int64))
