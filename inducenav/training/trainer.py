@@ -224,8 +224,8 @@ class POCATrainer:
             resume_path=resume,
         )
         runner.restore()
-        frames_left = total_frames - stage_state["frames"]
-        if frames_left <= 0 or (max_episodes is not None and stage_state["episodes"] >= max_episodes):
+        episodes_done = max_episodes is not None and stage_state["episodes"] >= max_episodes
+        if stage_state["frames"] >= total_frames or episodes_done:
             return {}
         env = self.make_env(env_config, seed=self.seed + stage_state["iterations"])
         collector = Collector(
@@ -266,13 +266,8 @@ class POCATrainer:
                 collector.update_policy_weights_()
                 self._log(metrics, stage)
                 bar.update(frames)
-                bar.set_postfix(
-                    {
-                        k.split("/")[-1]: f"{metrics[k]:.3g}"
-                        for k in ("episode/success_rate", "reward/team")
-                        if k in metrics
-                    }
-                )
+                shown = ("episode/success_rate", "return/extrinsic", "time/env_steps_per_s")
+                bar.set_postfix({k.split("/")[-1]: f"{metrics[k]:.3g}" for k in shown if k in metrics})
                 runner.save(stage_state["iterations"])
                 ready = time.perf_counter()
                 if stage_state["frames"] >= total_frames or (
