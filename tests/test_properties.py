@@ -26,6 +26,7 @@ def test_random_play_keeps_the_world_consistent(scenario, spawn, collision, seed
     bound = abs(rw.collision) + 0.12 * n + abs(rw.on_goal_per_second) * config.dt + 1e-9
     for _ in range(60):
         actions = np.stack([rng.integers(0, k, size=(8, n)) for k in ACTION_NVEC], axis=-1)
+        alive_before = world.alive.copy()
         result = world.step(actions)
         alive = world.alive
         wall = geometry.boxes_overlap_segments(world.pos, world.heading, he, world.walls).any(-1)
@@ -43,7 +44,10 @@ def test_random_play_keeps_the_world_consistent(scenario, spawn, collision, seed
         assert ((obs["goal"][..., 1] >= -1) & (obs["goal"][..., 1] <= 1)).all()
         assert np.isin(obs["status"], [0.0, 1.0]).all()
         assert (np.abs(result.reward) <= bound).all()
-        assert (result.reward[~result.alive & ~(result.agent_terminated)] == 0).all()
+        # Agents removed on an earlier step earn nothing; one removed now gets only its crash penalty.
+        assert (result.reward[~alive_before] == 0).all()
+        crashed_now = alive_before & ~result.alive
+        assert np.allclose(result.reward[crashed_now], rw.collision)  # empty in penalize mode
         assert (result.group_reward <= 0).all() and (
             result.group_reward >= rw.group_penalty_per_second * config.dt - 1e-12
         ).all()
