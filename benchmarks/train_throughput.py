@@ -1,6 +1,7 @@
 """Whole-loop training throughput: collection and updates at the paper's network size.
 
-    python benchmarks/train_throughput.py [--scenario s2_1] [--envs 64] [--iterations 4] [--curiosity on]
+    python benchmarks/train_throughput.py [--scenario s2_1] [--envs 64] [--iterations 4]
+        [--curiosity on] [--precision auto]
 
 MA-POCA with 3 x 256 actor and critic, 3 epochs, ML-Agents' minibatching; prints agent-steps/s
 (live agent decisions, ML-Agents' step unit), env-steps/s, the collection / update split and
@@ -43,13 +44,14 @@ def main() -> None:
     parser.add_argument("--curiosity", default="on", choices=["on", "off"])
     parser.add_argument("--frames-per-batch", type=int, default=2048)
     parser.add_argument("--minibatch", type=int, default=256)
+    parser.add_argument("--precision", default="auto", choices=["auto", "float32", "bfloat16"])
     args = parser.parse_args()
     timer = Timer()
     trainer = POCATrainer(
         args.scenario,
         SimConfig.default(spawn="random"),
         algo_config(frames_per_batch=args.frames_per_batch, minibatch_size=args.minibatch),
-        model_config(),
+        model_config(precision=args.precision),
         curiosity_config(args.curiosity),
         num_envs=args.envs,
         seed=0,
@@ -67,7 +69,7 @@ def main() -> None:
     peak_mb = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
     print(
         f"scenario {args.scenario}, {args.envs} envs, 3 x 256 networks, 3 epochs, curiosity {args.curiosity}, "
-        f"torch threads {torch.get_num_threads()}"
+        f"precision {trainer.precision}, torch threads {torch.get_num_threads()}"
     )
     print(f"{'agent-steps/s':>14} | {'env-steps/s':>11} | {'collect s/it':>12} | {'update s/it':>11} | {'peak MB':>8}")
     print(f"{'-' * 14}-+-{'-' * 11}-+-{'-' * 12}-+-{'-' * 11}-+-{'-' * 8}")

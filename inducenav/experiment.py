@@ -143,7 +143,7 @@ def run_experiment(cfg: DictConfig, run_dir: str | Path) -> float:
     run_dir.mkdir(parents=True, exist_ok=True)
     if not (run_dir / "config.yaml").exists():
         OmegaConf.save(cfg, run_dir / "config.yaml", resolve=True)
-        _write_json(run_dir / "meta.json", run_metadata())
+        _write_json(run_dir / "meta.json", run_metadata() | {"precision": trainer.precision})
     trainer.loggers = make_loggers(cfg, run_dir)
     budget, protocol, env = objs["budget"], objs["protocol"], objs["env"]
     set_spawn = env.replace(spawn="set")

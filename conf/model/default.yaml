@@ -1,5 +1,8 @@
 # Networks. The paper: 3 layers x 256 units, HyperNetwork goal conditioning.
 normalize: true             # running observation normalisation (separate for actor and critic)
+# Matrix products of every network in bfloat16 (weights, optimiser, normalisers, losses stay float32).
+# auto = bfloat16 where the hardware does it natively (AMX / AVX512-BF16 CPUs, recent GPUs), else float32.  [A]
+precision: auto             # auto | float32 | bfloat16
 actor:
   hidden_units: 256         # [P]
   num_layers: 3             # [P]

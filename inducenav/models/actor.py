@@ -17,7 +17,7 @@ from torch import nn
 from torch.distributions import Categorical
 from torchrl.modules import ProbabilisticActor
 
-from inducenav.models.layers import kaiming_linear
+from inducenav.models.layers import kaiming_linear, mixed_precision
 from inducenav.models.normalizer import RunningNormalizer
 
 OBS_KEYS = (("agents", "observation", "rays"), ("agents", "observation", "goal"), ("agents", "observation", "status"))
@@ -82,8 +82,11 @@ class ActorNetwork(nn.Module):
         hyper_units: int = 32,
         hyper_rank: int = 4,
         normalize: bool = True,
+        precision: str = "float32",
     ) -> None:
         super().__init__()
+        mixed_precision(precision, "cpu")  # checks the value
+        self.precision = precision
         if conditioning not in ("hyper", "none"):
             raise ValueError(f"model.actor.conditioning={conditioning!r}: allowed 'hyper' or 'none'")
         if num_layers < 1:
@@ -107,10 +110,11 @@ class ActorNetwork(nn.Module):
 
     def forward(self, rays, goal, status, mask) -> torch.Tensor:
         x = self.normalizer(flatten_observation(rays, goal, status))
-        h = self.body(x)
-        if self.hyper is not None:
-            h = nn.functional.silu(self.hyper(h, x[..., self.goal_slice]))
-        logits = self.heads(h)
+        with mixed_precision(self.precision, x.device.type):
+            h = self.body(x)
+            if self.hyper is not None:
+                h = nn.functional.silu(self.hyper(h, x[..., self.goal_slice]))
+            logits = self.heads(h).float()  # log-probabilities and PPO ratios in float32
         return torch.where(mask, logits, torch.full_like(logits, MASKED_LOGIT))
 
 

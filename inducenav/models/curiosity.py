@@ -24,7 +24,7 @@ from collections.abc import Sequence
 import torch
 from torch import Tensor, nn
 
-from inducenav.models.layers import linear_encoder, xavier_linear
+from inducenav.models.layers import linear_encoder, mixed_precision, xavier_linear
 
 __all__ = ["ICM"]
 
@@ -49,8 +49,11 @@ class ICM(nn.Module):
         model_units: int = 256,
         forward_weight: float = 0.2,
         loss_multiplier: float = 10.0,
+        precision: str = "float32",
     ) -> None:
         super().__init__()
+        mixed_precision(precision, "cpu")  # checks the value
+        self.precision = precision
         nvec = tuple(int(n) for n in action_nvec)
         if not nvec or min(nvec) < 1:
             raise ValueError(f"action_nvec must be a non-empty sequence of positive ints, got {action_nvec!r}")
@@ -79,8 +82,9 @@ class ICM(nn.Module):
     # ------------------------------------------------------------------ building blocks
 
     def encode(self, obs: Tensor) -> Tensor:
-        """φ(s): ``[*, obs_dim]`` → ``[*, hidden_units]``."""
-        return self.state_encoder(obs)
+        """φ(s): ``[*, obs_dim]`` → ``[*, hidden_units]`` (float32 whatever the matmul precision)."""
+        with mixed_precision(self.precision, obs.device.type):
+            return self.state_encoder(obs).float()
 
     def flatten_actions(self, actions: Tensor, dtype: torch.dtype | None = None) -> Tensor:
         """``[*, n_branches]`` int → concatenated per-branch one-hots ``[*, Σ branches]`` (float)."""
@@ -90,11 +94,13 @@ class ICM(nn.Module):
     def predict_next(self, phi: Tensor, actions: Tensor) -> Tensor:
         """Forward model f̂(φ(s), a): ``[*, hidden_units]``."""
         flat = self.flatten_actions(actions, phi.dtype)
-        return self.forward_model(torch.cat([phi, flat], dim=-1))
+        with mixed_precision(self.precision, phi.device.type):
+            return self.forward_model(torch.cat([phi, flat], dim=-1)).float()
 
     def predict_action_probs(self, phi: Tensor, next_phi: Tensor) -> list[Tensor]:
         """Inverse model: one ``[*, n_i]`` softmax per action branch."""
-        logits = self.inverse_model(torch.cat([phi, next_phi], dim=-1))
+        with mixed_precision(self.precision, phi.device.type):
+            logits = self.inverse_model(torch.cat([phi, next_phi], dim=-1)).float()
         return [torch.softmax(b, dim=-1) for b in logits.split(self.action_nvec, dim=-1)]
 
     def _clean(self, obs: Tensor, next_obs: Tensor, actions: Tensor, mask: Tensor | None):

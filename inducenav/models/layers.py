@@ -40,3 +40,29 @@ def linear_encoder(in_features: int, num_layers: int, hidden_units: int, gain: f
     for i in range(num_layers):
         layers += [kaiming_linear(in_features if i == 0 else hidden_units, hidden_units, gain), nn.SiLU()]
     return nn.Sequential(*layers)
+
+
+PRECISIONS = ("auto", "float32", "bfloat16")
+
+
+def resolve_precision(precision: str, device: torch.device | str = "cpu") -> str:
+    """`auto` -> `bfloat16` where the hardware multiplies bfloat16 natively (CPUs with AVX512-BF16/AMX,
+    CUDA GPUs that support it), else `float32`; the other values pass through, checked."""
+    if precision not in PRECISIONS:
+        raise ValueError(f"model.precision={precision!r} is not allowed: one of {PRECISIONS}")
+    if precision != "auto":
+        return precision
+    device = torch.device(device)
+    if device.type == "cuda":
+        return "bfloat16" if torch.cuda.is_bf16_supported() else "float32"
+    native = torch.backends.mkldnn.is_available() and torch.ops.mkldnn._is_mkldnn_bf16_supported()
+    return "bfloat16" if native else "float32"
+
+
+def mixed_precision(precision: str, device_type: str) -> torch.autocast:
+    """The autocast context a network's forward runs in: with `bfloat16`, matrix products run in bfloat16
+    (about 10x faster than float32 on AMX CPUs) while weights, optimiser state, normalisers and every
+    output the losses use stay float32. `float32` disables it. `precision` must be resolved (no `auto`)."""
+    if precision not in ("float32", "bfloat16"):
+        raise ValueError(f"precision must be resolved to 'float32' or 'bfloat16', got {precision!r}")
+    return torch.autocast(device_type, dtype=torch.bfloat16, enabled=precision == "bfloat16")

@@ -7,6 +7,7 @@ from torch import nn
 
 from inducenav.models.actor import flatten_observation
 from inducenav.models.critic import POCACritic
+from inducenav.models.layers import mixed_precision
 from inducenav.models.normalizer import RunningNormalizer
 
 
@@ -14,15 +15,20 @@ class POCAValueModel(nn.Module):
     """Normalises every agent's observation with the critic's own statistics, then runs the
     POCA critic: the group value V(s) and the counterfactual baselines B_i(s, a_-i)."""
 
-    def __init__(self, critic: POCACritic, obs_dim: int, normalize: bool = True) -> None:
+    def __init__(self, critic: POCACritic, obs_dim: int, normalize: bool = True, precision: str = "float32") -> None:
         super().__init__()
+        mixed_precision(precision, "cpu")  # checks the value
+        self.precision = precision
         self.normalizer = RunningNormalizer(obs_dim, enabled=normalize)
         self.critic = critic
 
     def forward(self, observation: dict, actions: torch.Tensor, alive: torch.Tensor):
         obs = self.normalizer(flatten_observation(observation["rays"], observation["goal"], observation["status"]))
-        return self.critic(obs, actions, alive)
+        with mixed_precision(self.precision, obs.device.type):
+            value, baseline = self.critic(obs, actions, alive)
+        return value.float(), baseline.float()
 
     def value(self, observation: dict, alive: torch.Tensor) -> torch.Tensor:
         obs = self.normalizer(flatten_observation(observation["rays"], observation["goal"], observation["status"]))
-        return self.critic.value(obs, alive)
+        with mixed_precision(self.precision, obs.device.type):
+            return self.critic.value(obs, alive).float()

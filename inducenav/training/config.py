@@ -13,6 +13,7 @@ from typing import Any
 
 import yaml
 
+from inducenav.models.layers import PRECISIONS
 from inducenav.objectives.schedules import SCHEDULES
 from inducenav.sim.config import CONF_DIR, ConfigError, build_dataclass, merge
 
@@ -78,10 +79,13 @@ class CriticConfig:
 @dataclasses.dataclass
 class ModelConfig:
     normalize: bool
+    precision: str
     actor: ActorConfig
     critic: CriticConfig
 
     def validate(self) -> None:
+        if self.precision not in PRECISIONS:
+            raise ConfigError(f"model.precision={self.precision!r} is not allowed: one of {PRECISIONS}")
         if self.actor.conditioning not in ("hyper", "none"):
             raise ConfigError(f"model.actor.conditioning={self.actor.conditioning!r} is not allowed: 'hyper' or 'none'")
         for part in ("actor", "critic"):

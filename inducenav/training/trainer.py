@@ -30,6 +30,7 @@ from inducenav.envs import InduceNavEnv
 from inducenav.models.actor import ActorNetwork, flatten_observation, make_actor
 from inducenav.models.critic import POCACritic
 from inducenav.models.curiosity import ICM
+from inducenav.models.layers import resolve_precision
 from inducenav.models.value import POCAValueModel
 from inducenav.objectives.advantage import INTRINSIC_KEY, VALUE_TARGET_KEY, POCAAdvantage
 from inducenav.objectives.poca_loss import POCALoss
@@ -89,6 +90,7 @@ class POCATrainer:
             raise ValueError(f"device={device!r} but CUDA is not available; use device=cpu")
         self.loggers = list(loggers)
         torch.manual_seed(seed)
+        self.precision = resolve_precision(model.precision, self.device)
 
         obs_dim = observation_dim(env_config)
         n_streams = 2 if curiosity.enabled else 1
@@ -102,6 +104,7 @@ class POCATrainer:
             hyper_units=model.actor.hyper_units,
             hyper_rank=model.actor.hyper_rank,
             normalize=model.normalize,
+            precision=self.precision,
         ).to(self.device)
         self.policy = make_actor(self.actor_network)
         critic = POCACritic(
@@ -113,7 +116,8 @@ class POCATrainer:
             num_heads=model.critic.num_heads,
             count_feature=model.critic.count_feature,
         )
-        self.value_model = POCAValueModel(critic, obs_dim, normalize=model.normalize).to(self.device)
+        self.value_model = POCAValueModel(critic, obs_dim, normalize=model.normalize, precision=self.precision)
+        self.value_model.to(self.device)
         self.icm = (
             ICM(
                 obs_dim,
@@ -123,6 +127,7 @@ class POCATrainer:
                 model_units=curiosity.model_units,
                 forward_weight=curiosity.forward_weight,
                 loss_multiplier=curiosity.loss_multiplier,
+                precision=self.precision,
             ).to(self.device)
             if curiosity.enabled
             else None
@@ -405,7 +410,7 @@ class POCATrainer:
     def config_dict(self) -> dict[str, Any]:
         return {
             "algo": asdict(self.algo),
-            "model": asdict(self.model_config),
+            "model": asdict(self.model_config) | {"precision_resolved": self.precision},
             "curiosity": asdict(self.curiosity_config),
             "env": asdict(self.env_config),
         }
