@@ -11,7 +11,8 @@ Finds runs (directories holding a `config.yaml` with `name`, `seed`, `scenario: 
   run's 95% bootstrap interval over its episodes; the paper's numbers beside ours;
 - Fig. 9 across situations: the target agent's voice reminders per episode, with the usage
   histogram;
-- bar charts of convergence time, success and collisions per situation and variant.
+- bar charts of convergence time, success and collisions per situation and variant;
+- learning curves from the runs' CSV training logs (`logs/csv/`), where they have them.
 
 A run without test results is listed as such (and counted in its experiment's row), never
 dropped.
@@ -323,6 +324,77 @@ def _fig9(exps: Sequence[Experiment], path: Path) -> Path | None:
     return path
 
 
+#: Training-log curves drawn by `_learning_curves`: (logged scalar under `<stage>/`, axis label, scale).
+CURVES = (
+    ("episode/success_rate", "training success (%)", 100.0),
+    ("episode/collisions", "collisions / episode", 1.0),
+    ("episode/voice_reminders_target", "target's reminders / episode", 1.0),
+)
+STAGES = ("stage1", "stage2")
+
+
+def training_curve(run_dir: Path, scalar: str) -> tuple[np.ndarray, np.ndarray] | None:
+    """A scalar of a run's CSV training log over its stages: (env-steps, values), or None if not logged.
+
+    The trainer logs `<stage>/<scalar>` against its frame counter, which keeps counting across
+    stages, so stage 2 continues stage 1's axis.
+    """
+    steps, values = [], []
+    for stage in STAGES:
+        for path in sorted(run_dir.glob(f"logs/csv/*/scalars/{stage}/{scalar}.csv")):
+            data = np.loadtxt(path, delimiter=",", ndmin=2)
+            if data.size:
+                steps.append(data[:, 0])
+                values.append(data[:, 1])
+    if not steps:
+        return None
+    x, y = np.concatenate(steps), np.concatenate(values)
+    order = np.argsort(x, kind="stable")
+    return x[order], y[order]
+
+
+def _smooth(y: np.ndarray, window: int = 5) -> np.ndarray:
+    """Trailing moving average (the curves are per-iteration means over few episodes)."""
+    c = np.cumsum(np.insert(y, 0, 0.0))
+    k = np.minimum(np.arange(1, y.size + 1), window)
+    return (c[1:] - c[np.arange(1, y.size + 1) - k]) / k
+
+
+def _learning_curves(exps: Sequence[Experiment], path: Path) -> Path | None:
+    """Per situation (columns) and training metric (rows), one line per run coloured by variant."""
+    curves = {(id(r), m): training_curve(r.path, m) for e in exps for r in e.runs for m, _, _ in CURVES}
+    if not any(c is not None for c in curves.values()):
+        return None
+    plt = _plt()
+    situations = list(dict.fromkeys(e.scenario for e in exps))
+    fig, axes = plt.subplots(
+        len(CURVES), len(situations), figsize=(3.6 * len(situations) + 1, 2.6 * len(CURVES)),
+        layout="constrained", squeeze=False,
+    )  # fmt: skip
+    for col, s in enumerate(situations):
+        for row, (metric, label, scale) in enumerate(CURVES):
+            ax = axes[row][col]
+            for e in (e for e in exps if e.scenario == s):
+                for k, r in enumerate(e.runs):
+                    c = curves[(id(r), metric)]
+                    if c is not None:
+                        label_ = VARIANT_LABELS.get(e.variant, e.variant) if k == 0 else None
+                        color = VARIANT_COLORS.get(e.variant, "0.5")
+                        ax.plot(c[0], _smooth(c[1]) * scale, color=color, lw=1, alpha=0.85, label=label_)
+            ax.grid(alpha=0.3)
+            if row == 0:
+                ax.set_title(SITUATION_LABELS.get(s, s))
+            if col == 0:
+                ax.set_ylabel(label)
+            if row == len(CURVES) - 1:
+                ax.set_xlabel("env-steps (stage 1, then stage 2)")
+            if row == 0 and ax.get_legend_handles_labels()[0]:
+                ax.legend(fontsize=7)
+    fig.savefig(path, dpi=100)
+    plt.close(fig)
+    return path
+
+
 # ---------------------------------------------------------------------------------------- report
 def _fmt(summ: Mapping[str, Any] | None, scale: float, digits: int) -> str:
     if summ is None:
@@ -386,6 +458,9 @@ def build_report(paths: Sequence[str | Path], out: str | Path) -> dict[str, Any]
     p = _fig9(exps, out / "fig9_voice_usage.png")
     if p:
         figures["fig9"] = p.name
+    p = _learning_curves(exps, out / "learning_curves.png")
+    if p:
+        figures["learning_curves"] = p.name
 
     rows = []
     for e in exps:
@@ -484,6 +559,8 @@ def build_report(paths: Sequence[str | Path], out: str | Path) -> dict[str, Any]
         "fig9": "Fig. 9 across situations: the target agent's voice reminders per episode (paper ordering: "
         + " > ".join(SITUATION_LABELS[s].split(" ")[0] for s in FIG9_ORDER)
         + ").",
+        "learning_curves": "Training logs (CSV), one line per run: success rate, collisions and the target's voice "
+        "reminders per episode ended in each iteration (5-iteration moving average), over stage 1 and stage 2.",
     }
     for key, name in figures.items():
         lines += [f"![{key}]({name})", "", captions[key], ""]

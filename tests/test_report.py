@@ -144,3 +144,25 @@ def test_the_cli(runs, tmp_path, capsys):
     assert main([str(tmp_path / "nowhere")]) == 2
     assert "does not exist" in capsys.readouterr().err
     assert main([]) == 2
+
+
+def write_log(run, stage, scalar, rows):
+    path = run / "logs" / "csv" / "exp" / "scalars" / stage / f"{scalar}.csv"
+    path.parent.mkdir(parents=True, exist_ok=True)
+    path.write_text("".join(f"{step},{value}\n" for step, value in rows))
+
+
+def test_learning_curves_join_the_stages_of_the_csv_logs(tmp_path):
+    from inducenav.report import _smooth, training_curve
+
+    run = make_run(tmp_path, "s3_inducement", 0, "s3", True, fake_metrics(0.6, 20.0, 10.0, 2.0))
+    assert training_curve(run, "episode/success_rate") is None  # no logs: no curve, no figure
+    write_log(run, "stage2", "episode/success_rate", [(6144, 0.5), (8192, 1.0)])
+    write_log(run, "stage1", "episode/success_rate", [(2048, 0.0), (4096, 0.25)])
+    steps, values = training_curve(run, "episode/success_rate")
+    assert steps.tolist() == [2048, 4096, 6144, 8192] and values.tolist() == [0.0, 0.25, 0.5, 1.0]
+    assert _smooth(values, window=2).tolist() == [0.0, 0.125, 0.375, 0.75]
+    result = build_report([tmp_path], tmp_path / "report")
+    assert result["figures"]["learning_curves"] == "learning_curves.png"
+    assert_png(tmp_path / "report" / "learning_curves.png")
+    assert "learning_curves.png" in (tmp_path / "report" / "report.md").read_text()
