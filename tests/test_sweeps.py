@@ -255,3 +255,29 @@ def test_two_trial_optuna_sweep(tmp_path):
     assert trials[0] != trials[1]  # two different proposals
     best = {key: float(value) for key, value in results.best_params.items()}
     assert any(all(trial[k] == pytest.approx(best[k]) for k in OPTUNA_KEYS) for trial in trials)
+
+
+def _paper_study():
+    import importlib.util
+    from pathlib import Path
+
+    path = Path(__file__).resolve().parents[1] / "benchmarks" / "paper_study.py"
+    spec = importlib.util.spec_from_file_location("paper_study", path)
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+def test_the_paper_study_plan_has_three_seeds_for_s3_and_s2_2_and_one_seed_of_all_first():
+    study = _paper_study()
+    runs = study.planned_runs(None, None)
+    experiments = {p.stem for p in (Path(__file__).resolve().parents[1] / "conf" / "experiment").glob("*.yaml")}
+    assert {name for name, _ in runs} == experiments  # every experiment of conf/experiment, no other
+    assert len(runs) == len(set(runs)) == 17
+    seeds = {name: sorted(s for n, s in runs if n == name) for name in experiments}
+    assert all(seeds[n] == [0, 1, 2] for n in ("s3_inducement", "s3_no_inducement", "s2_2_inducement"))
+    assert seeds["s2_2_no_inducement"] == [0, 1, 2] and seeds["s1_ideal"] == [0]
+    assert [s for _, s in runs[:9]] == [0] * 9  # a study stopped early still has every experiment
+    assert study.planned_runs({"s3_inducement"}, [1, 2]) == [("s3_inducement", 1), ("s3_inducement", 2)]
+    with pytest.raises(SystemExit, match="s3_inducment"):
+        study.planned_runs({"s3_inducment"}, None)
