@@ -1,10 +1,10 @@
 # @package _global_
 # Sized for a 2-core machine: the whole paper study (17 runs, benchmarks/paper_study.py) in about
-# two hours, so about 5-8 minutes per experiment at the 500-800 env-steps/s the loop makes there
-# (bfloat16 matmuls, curiosity on). That is ~2.5% of the paper's training: see README.  [A]
+# two hours, so about 7 minutes per experiment at the 350-550 env-steps/s the loop makes there
+# (bfloat16 matmuls, curiosity on). That is ~1.6% of the paper's training: see README.  [A]
 budget:
   num_envs: 64
-  stage1_frames: 184320       # env-steps on random spawns (90 iterations of 2,048; ~600 episodes)
+  stage1_frames: 122880       # env-steps on random spawns (60 iterations of 2,048; ~400 episodes)
   stage2_episodes: 128        # episodes on the set spawn (two per environment)
   test_episodes: 1000         # [P]
   checkpoint_interval: 10
