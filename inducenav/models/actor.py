@@ -17,7 +17,7 @@ from torch import nn
 from torch.distributions import Categorical
 from torchrl.modules import ProbabilisticActor
 
-from inducenav.models.layers import kaiming_linear, mixed_precision
+from inducenav.models.layers import check_precision, kaiming_linear, mixed_precision
 from inducenav.models.normalizer import RunningNormalizer
 
 OBS_KEYS = (("agents", "observation", "rays"), ("agents", "observation", "goal"), ("agents", "observation", "status"))
@@ -85,8 +85,7 @@ class ActorNetwork(nn.Module):
         precision: str = "float32",
     ) -> None:
         super().__init__()
-        mixed_precision(precision, "cpu")  # checks the value
-        self.precision = precision
+        self.precision = check_precision(precision)
         if conditioning not in ("hyper", "none"):
             raise ValueError(f"model.actor.conditioning={conditioning!r}: allowed 'hyper' or 'none'")
         if num_layers < 1:

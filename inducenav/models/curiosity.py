@@ -24,7 +24,7 @@ from collections.abc import Sequence
 import torch
 from torch import Tensor, nn
 
-from inducenav.models.layers import linear_encoder, mixed_precision, xavier_linear
+from inducenav.models.layers import check_precision, linear_encoder, mixed_precision, xavier_linear
 
 __all__ = ["ICM"]
 
@@ -52,8 +52,7 @@ class ICM(nn.Module):
         precision: str = "float32",
     ) -> None:
         super().__init__()
-        mixed_precision(precision, "cpu")  # checks the value
-        self.precision = precision
+        self.precision = check_precision(precision)
         nvec = tuple(int(n) for n in action_nvec)
         if not nvec or min(nvec) < 1:
             raise ValueError(f"action_nvec must be a non-empty sequence of positive ints, got {action_nvec!r}")

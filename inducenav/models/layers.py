@@ -43,6 +43,14 @@ def linear_encoder(in_features: int, num_layers: int, hidden_units: int, gain: f
 
 
 PRECISIONS = ("auto", "float32", "bfloat16")
+RESOLVED_PRECISIONS = ("float32", "bfloat16")
+
+
+def check_precision(precision: str) -> str:
+    """A network's precision must be resolved (`resolve_precision`): `float32` or `bfloat16`."""
+    if precision not in RESOLVED_PRECISIONS:
+        raise ValueError(f"precision must be resolved to 'float32' or 'bfloat16', got {precision!r}")
+    return precision
 
 
 def resolve_precision(precision: str, device: torch.device | str = "cpu") -> str:
@@ -63,6 +71,4 @@ def mixed_precision(precision: str, device_type: str) -> torch.autocast:
     """The autocast context a network's forward runs in: with `bfloat16`, matrix products run in bfloat16
     (about 10x faster than float32 on AMX CPUs) while weights, optimiser state, normalisers and every
     output the losses use stay float32. `float32` disables it. `precision` must be resolved (no `auto`)."""
-    if precision not in ("float32", "bfloat16"):
-        raise ValueError(f"precision must be resolved to 'float32' or 'bfloat16', got {precision!r}")
-    return torch.autocast(device_type, dtype=torch.bfloat16, enabled=precision == "bfloat16")
+    return torch.autocast(device_type, dtype=torch.bfloat16, enabled=check_precision(precision) == "bfloat16")

@@ -7,7 +7,7 @@ from torch import nn
 
 from inducenav.models.actor import flatten_observation
 from inducenav.models.critic import POCACritic
-from inducenav.models.layers import mixed_precision
+from inducenav.models.layers import check_precision, mixed_precision
 from inducenav.models.normalizer import RunningNormalizer
 
 
@@ -17,8 +17,7 @@ class POCAValueModel(nn.Module):
 
     def __init__(self, critic: POCACritic, obs_dim: int, normalize: bool = True, precision: str = "float32") -> None:
         super().__init__()
-        mixed_precision(precision, "cpu")  # checks the value
-        self.precision = precision
+        self.precision = check_precision(precision)
         self.normalizer = RunningNormalizer(obs_dim, enabled=normalize)
         self.critic = critic
 
