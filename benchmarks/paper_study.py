@@ -9,7 +9,7 @@ own run folder under `--work` (checkpoints live there). A run folder with test r
 one without them is resumed, so a killed study continues where it stopped when rerun.
 
 Into `--out` it copies what is worth committing (no checkpoints): each run's `config.yaml`,
-`meta.json`, stage results, training log (CSV) and `test/metrics.json`; `study.json` (the command,
+`meta.json`, stage results, training log (CSV), `test/metrics.json` and the test figures; `study.json` (the command,
 the commit, the machine and each run's wall time); then `python -m inducenav.report` writes
 `report/` there (tables, figures, learning curves).
 """
@@ -42,7 +42,10 @@ PLAN = (
 )
 
 #: What is copied from a run folder into the results (relative paths; missing ones are skipped).
-KEPT = ("config.yaml", "meta.json", "stage1/result.json", "stage2/result.json", "test/metrics.json", "logs/csv")
+KEPT = (
+    "config.yaml", "meta.json", "stage1/result.json", "stage2/result.json",
+    "test/metrics.json", "test/figures", "logs/csv",
+)  # fmt: skip
 
 
 def planned_runs(only: set[str] | None, seeds: list[int] | None) -> list[tuple[str, int]]:
