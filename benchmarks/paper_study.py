@@ -9,9 +9,9 @@ own run folder under `--work` (checkpoints live there). A run folder with test r
 one without them is resumed, so a killed study continues where it stopped when rerun.
 
 Into `--out` it copies what is worth committing (no checkpoints): each run's `config.yaml`,
-`meta.json`, stage results, training log (CSV), `test/metrics.json` and the test figures; `study.json` (the command,
-the commit, the machine and each run's wall time); then `python -m inducenav.report` writes
-`report/` there (tables, figures, learning curves).
+`meta.json`, stage results, training log (CSV), `test/metrics.json` and the test figures;
+`study.json` (each invocation's command and commit, the machine, and each run's commit and wall
+time); then `python -m inducenav.report` writes `report/` there (tables, figures, curves).
 """
 
 from __future__ import annotations
@@ -137,20 +137,24 @@ def main() -> None:
     out.mkdir(parents=True, exist_ok=True)
     study_file = out / "study.json"
     study = json.loads(study_file.read_text()) if study_file.exists() else {"runs": {}}
-    study.update(
+    if "command" in study:  # written by an earlier version of this script
+        study["invocations"] = [{k: study.pop(k) for k in ("command", "commit", "dirty") if k in study}]
+    study.setdefault("invocations", []).append(
         {
             "command": " ".join(["python", "benchmarks/paper_study.py", *sys.argv[1:]]),
             "commit": git("rev-parse", "HEAD"),
             "dirty": bool(git("status", "--porcelain", "--untracked-files=no")),
-            "budget": args.budget,
-            "machine": machine(),
+            "started": time.strftime("%Y-%m-%d %H:%M:%S"),
         }
     )
+    study["budget"], study["machine"] = args.budget, machine()
     for name, seed in runs:
         record = run_one(name, seed, args.budget, work, args.overrides)
         key = f"{name}_seed{seed}"
         if "skipped" not in record or key not in study["runs"]:
-            study["runs"][key] = record | {"finished": time.strftime("%Y-%m-%d %H:%M:%S")}
+            meta = Path(record["run_dir"]) / "meta.json"
+            commit = json.loads(meta.read_text()).get("git_commit") if meta.exists() else None
+            study["runs"][key] = record | {"commit": commit, "finished": time.strftime("%Y-%m-%d %H:%M:%S")}
         copy_results(Path(record["run_dir"]), out)
         study_file.write_text(json.dumps(study, indent=2))
     report = [sys.executable, "-m", "inducenav.report", str(out / "runs"), f"out={out / 'report'}"]
