@@ -16,6 +16,7 @@ import time
 
 import torch
 
+from inducenav.models.layers import PRECISIONS
 from inducenav.sim import SimConfig
 from inducenav.training.config import algo_config, curiosity_config, model_config
 from inducenav.training.trainer import POCATrainer
@@ -44,7 +45,7 @@ def main() -> None:
     parser.add_argument("--curiosity", default="on", choices=["on", "off"])
     parser.add_argument("--frames-per-batch", type=int, default=2048)
     parser.add_argument("--minibatch", type=int, default=256)
-    parser.add_argument("--precision", default="auto", choices=["auto", "float32", "bfloat16"])
+    parser.add_argument("--precision", default="auto", choices=PRECISIONS)
     args = parser.parse_args()
     timer = Timer()
     trainer = POCATrainer(

@@ -15,7 +15,6 @@ from __future__ import annotations
 import math
 import time
 from collections.abc import Sequence
-from dataclasses import asdict
 from pathlib import Path
 from typing import Any
 
@@ -406,11 +405,3 @@ class POCATrainer:
                 if isinstance(value, float) and math.isnan(value):
                     continue
                 logger.log_scalar(f"{stage}/{key}", value, step=step)
-
-    def config_dict(self) -> dict[str, Any]:
-        return {
-            "algo": asdict(self.algo),
-            "model": asdict(self.model_config) | {"precision_resolved": self.precision},
-            "curiosity": asdict(self.curiosity_config),
-            "env": asdict(self.env_config),
-        }
