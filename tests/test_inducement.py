@@ -163,3 +163,21 @@ def test_inducement_disabled_ignores_the_voice_action():
     w = make_world([((0.0, 0.0, 0.0), (6.0, 0.0)), ((1.5, 0.0, 0.0), (-6.0, 6.0))], inducement={"enabled": False})
     _, status = run(w, lambda i: (0, 0, 1), 5)
     assert (status[:, :, 1:] == 0).all() and w.reminders_used.sum() == 0
+
+
+def test_voice_available_says_exactly_when_a_press_would_start_a_reminder():
+    # Agent 0 presses on every step, agent 1 (1.5 m away) never. Before step i the availability
+    # must predict whether step i starts a reminder: steps 1, 81, 161 for agent 0; agent 1 is an
+    # inducee during steps 2-20, 82-100 and 162-180 and free otherwise.
+    w = make_world([((0.0, 0.0, 0.0), (6.0, 0.0)), ((1.5, 0.0, 0.0), (-6.0, 6.0))], **NO_GOAL_REWARD)
+    available = []
+    for _ in range(300):
+        available.append(w.voice_available()[0].copy())
+        w.step(act(w, induce=[1, 0]))
+    available = np.array(available)
+    assert (np.flatnonzero(available[:, 0]) + 1).tolist() == [1, 81, 161]
+    busy = {i for start in (1, 81, 161) for i in range(start + 1, start + EVENT)}
+    assert [i for i in range(1, 301) if not available[i - 1, 1]] == sorted(busy)
+    # With inducement off nobody can ever press.
+    w = make_world([((0.0, 0.0, 0.0), (6.0, 0.0))], inducement={"enabled": False})
+    assert not w.voice_available().any()

@@ -355,3 +355,14 @@ def test_render_without_mode_returns_none():
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
         assert env.render() is None
+
+
+def test_action_mask_tracks_voice_availability_when_asked():
+    # S3: the target presses on the first step; blue and purple stand 1 m apart, within 2.5 m of
+    # each other but 6 m from the target, so only the target's own choice becomes unavailable.
+    env = parallel_env("s3", inducement={"mask_unavailable": True})
+    _, infos = env.reset()
+    assert all(info["action_mask"][-1] for info in infos.values())
+    _, _, _, _, infos = env.step({"agent_0": [0, 0, 1]})
+    assert [bool(infos[a]["action_mask"][-1]) for a in env.possible_agents] == [False, True, True]
+    assert env.world.voice_available()[0].tolist() == [False, True, True]

@@ -168,3 +168,17 @@ def test_bad_arguments_are_rejected():
         InduceNavEnv("s3", render_mode="human")
     with pytest.raises(ValueError, match="inducement.radus"):
         InduceNavEnv("s3", inducement={"radus": 1.0})
+
+
+def test_mask_unavailable_masks_the_voice_choice_while_a_press_would_do_nothing():
+    env = InduceNavEnv("s1", num_envs=4, seed=0, spawn="random", inducement={"mask_unavailable": True})
+    actions = torch.zeros(1, 4, 5, 3, dtype=torch.long)
+    actions[..., 2] = 1  # everyone presses on every step
+    out = env.rollout(30, fixed_policy(actions), break_when_any_done=False)
+    voice = out["agents", "action_mask"][..., 9]  # [B, T, N]: the mask each action was taken under
+    assert voice[:, 0].all()  # a fresh episode: everyone may press
+    assert not voice[:, 1:].any()  # then cooldown (or being an inducee) for the next 3 s
+    # The last mask is the simulator's own availability.
+    np.testing.assert_array_equal(
+        out["next", "agents", "action_mask"][:, -1, :, 9].numpy(), env.world.voice_available()
+    )

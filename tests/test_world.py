@@ -238,3 +238,30 @@ def test_the_simulator_never_imports_torch():
 
     code = "import sys, inducenav.sim; w = inducenav.sim.World('s3'); assert 'torch' not in sys.modules"
     subprocess.run([sys.executable, "-c", code], check=True)
+
+
+SHAPED = {"rewards": {"goal_progress_per_metre": 0.1, "on_goal_per_second": 0.0}}
+
+
+def test_goal_progress_shaping_pays_for_distance_gained_and_cannot_be_farmed():
+    # Goal 6 m ahead: each forward step gains 0.14 m -> +0.014; a step back loses 0.07 m.
+    w = make_world([((0.0, 0.0, 0.0), (6.0, 0.0))], **SHAPED)
+    assert w.step(act(w, linear=1)).reward[0, 0] == pytest.approx(0.014)
+    assert w.step(act(w, linear=2)).reward[0, 0] == pytest.approx(-0.007)
+    # A closed loop (forward, turn, ... back to the start) sums to zero.
+    w = make_world([((0.0, 0.0, 0.0), (6.0, 0.0))], **SHAPED)
+    total = 0.0
+    for linear in (1, 3, 2, 4):  # forward 0.14, left, backward 0.07 twice, right
+        for _ in range(2 if linear == 2 else 1):
+            total += w.step(act(w, linear=linear)).reward[0, 0]
+    np.testing.assert_allclose(w.pos[0, 0], [0.0, 0.0], atol=1e-12)
+    assert total == pytest.approx(0.0, abs=1e-12)
+
+
+def test_goal_progress_shaping_is_off_by_default_and_a_crash_earns_only_its_penalty():
+    w = make_world([((0.0, 0.0, 0.0), (6.0, 0.0))], rewards={"on_goal_per_second": 0.0})
+    assert w.step(act(w, linear=1)).reward[0, 0] == 0.0
+    w = make_world([((0.0, 0.0, 0.0), (6.0, 0.0))], walls=[(2.0, -1.0, 2.0, 1.0)], **SHAPED)
+    rewards = [w.step(act(w, linear=1)).reward[0, 0] for _ in range(12)]
+    np.testing.assert_allclose(rewards[:11], 0.014)
+    assert rewards[11] == pytest.approx(-1.0)  # the crash step: the penalty, no progress

@@ -27,6 +27,7 @@ inducement:
   inducer_min_progress: 1.0        # [P] inducer must come this much closer to its goal
   inducee_min_separation_gain: 0.5 # [P] recipient-inducer distance must grow by this
   inducee_min_displacement: 1.0    # [P] recipient must move at least this far
+  mask_unavailable: false          # [A] mask the voice choice while a press would do nothing (cooldown, used up, inducee)
 rewards:
   on_goal_per_second: 0.03333333333333333        # [P] 1/30 per second on goal
   collision: -1.0                                 # [A] once, at the crash
@@ -35,3 +36,4 @@ rewards:
   inducee_success: 0.12                           # [P]
   inducee_failure: -0.12                          # [A]
   group_penalty_per_second: -0.03333333333333333  # [P for the -1.0 maximum over 30 s]
+  goal_progress_per_metre: 0.0                    # [A] potential-based shaping, k per metre closer to the goal (paper: none)

@@ -45,13 +45,14 @@ class InduceNavParallelEnv(ParallelEnv):
 
     Infos: every agent's info has `"action_mask"`, a flat boolean array of the concatenated
     per-branch masks (5 + 3 + 2 = 10 entries). All entries are True, except the voice-reminder
-    choice (the last entry) in the no-inducement ablation (`inducement.enabled: false`); the
-    mask does not track the cooldown or the use limit (a reminder pressed when unavailable does
-    nothing). On the step an episode ends, each agent in that step's dicts also gets
-    `"episode"`: the episode's statistics (`World.episode_stats`), scalars for per-episode
-    entries (success, convergence time, crash counts, group return, ...) and the agent's own
-    value for per-agent entries (arrival time, voice reminders used, path length, individual
-    return, ...). The whole record, per-agent arrays included, is kept in `last_episode`.
+    choice (the last entry) in the no-inducement ablation (`inducement.enabled: false`) and, with
+    `inducement.mask_unavailable: true`, while a press would do nothing (cooldown, use limit,
+    being an inducee); without that option a reminder pressed when unavailable does nothing.
+    On the step an episode ends, each agent in that step's dicts also gets `"episode"`: the
+    episode's statistics (`World.episode_stats`), scalars for per-episode entries (success,
+    convergence time, crash counts, group return, ...) and the agent's own value for per-agent
+    entries (arrival time, voice reminders used, path length, individual return, ...). The whole
+    record, per-agent arrays included, is kept in `last_episode`.
 
     Episode ends: an agent that crashes gets `terminations[agent] = True` on its crash step and
     leaves `agents` (in `collision: penalize` mode nobody leaves); the episode is over when
@@ -113,6 +114,12 @@ class InduceNavParallelEnv(ParallelEnv):
         self._action_mask = mask
         self.last_episode: dict[str, np.ndarray] | None = None
 
+    def _agent_action_mask(self, index: int) -> np.ndarray:
+        mask = self._action_mask.copy()
+        if self.config.inducement.enabled and self.config.inducement.mask_unavailable:
+            mask[sum(ACTION_NVEC[:2]) + 1] = bool(self.world.voice_available()[0, index])
+        return mask
+
     # ------------------------------------------------------------------ spaces
     def observation_space(self, agent: AgentID) -> spaces.Box:
         return self.observation_spaces[agent]
@@ -130,7 +137,7 @@ class InduceNavParallelEnv(ParallelEnv):
         obs = self._flat_observations(self.world.reset())
         self.agents = list(self.possible_agents)
         observations = {agent: obs[i] for i, agent in enumerate(self.agents)}
-        infos = {agent: {"action_mask": self._action_mask.copy()} for agent in self.agents}
+        infos = {agent: {"action_mask": self._agent_action_mask(i)} for i, agent in enumerate(self.agents)}
         return observations, infos
 
     def step(self, actions: Mapping[AgentID, Any]) -> tuple[dict, dict, dict, dict, dict]:
@@ -168,7 +175,7 @@ class InduceNavParallelEnv(ParallelEnv):
             terminations[agent] = bool(result.agent_terminated[0, i])
             truncations[agent] = truncated and not terminations[agent]
             info = {
-                "action_mask": self._action_mask.copy(),
+                "action_mask": self._agent_action_mask(i),
                 "individual_reward": individual,
                 "group_reward": group_reward,
             }

@@ -94,6 +94,14 @@ class InduceNavEnv(EnvBase):
             mask[..., VOICE_INDEX] = False
         return mask
 
+    def _current_action_mask(self) -> torch.Tensor:
+        """This step's mask: the static one, with the voice choice masked where a press would do
+        nothing when `inducement.mask_unavailable` is set."""
+        mask = self._action_mask.clone()
+        if self.sim_config.inducement.enabled and self.sim_config.inducement.mask_unavailable:
+            mask[..., VOICE_INDEX] = torch.from_numpy(self.world.voice_available())
+        return mask
+
     def _make_specs(self) -> None:
         B, N = self.batch_size[0], self.n_agents
         R = self.sim_config.sensor.n_rays
@@ -206,7 +214,7 @@ class InduceNavEnv(EnvBase):
         agent_truncated = truncated.unsqueeze(1).expand(B, N, 1) & ~agent_terminated
         agent_td = {
             "observation": {k: torch.from_numpy(v) for k, v in observation.items()},
-            "action_mask": self._action_mask.clone(),
+            "action_mask": self._current_action_mask(),
             "alive": alive,
             "done": agent_terminated | agent_truncated,
             "terminated": agent_terminated,

@@ -64,6 +64,7 @@ class InducementConfig:
     inducer_min_progress: float
     inducee_min_separation_gain: float
     inducee_min_displacement: float
+    mask_unavailable: bool = False
 
 
 @dataclasses.dataclass
@@ -75,6 +76,7 @@ class RewardConfig:
     inducee_success: float
     inducee_failure: float
     group_penalty_per_second: float
+    goal_progress_per_metre: float = 0.0
 
 
 @dataclasses.dataclass

@@ -245,8 +245,14 @@ class World:
         reward = np.zeros((self.num_envs, self.n_agents))
 
         self._start_reminders(actions[..., 2] == 1)
+        goal_dist_before = np.linalg.norm(self.goal - self.pos, axis=-1)
         crashed_now = self._move(actions[..., 0], actions[..., 1])
         reward += np.where(crashed_now, rewards.collision, 0.0)
+        if rewards.goal_progress_per_metre:
+            # Potential-based shaping (Phi = -k * distance to goal): over an episode it sums to
+            # k * (first - last distance), so it cannot be farmed by circling.
+            progress = goal_dist_before - np.linalg.norm(self.goal - self.pos, axis=-1)
+            reward += np.where(crashed_now, 0.0, rewards.goal_progress_per_metre * progress)
         reward += self._advance_events()
 
         on_goal = self._on_goal()
@@ -335,13 +341,7 @@ class World:
         ind = self.config.inducement
         if not ind.enabled:
             return
-        starts = (
-            pressed
-            & self.alive
-            & ~self.inducee()
-            & (self.steps_since_reminder >= self.cooldown_steps)
-            & (self.reminders_used < ind.max_uses)
-        )
+        starts = pressed & self.voice_available()
         if not starts.any():
             return
         pair = self.pos[:, :, None, :] - self.pos[:, None, :, :]  # [B, i, j, 2]: i - j
@@ -400,6 +400,19 @@ class World:
     def inducer(self) -> np.ndarray:
         """Agents running a voice-reminder event right now [B, N]."""
         return self.event_steps_left > 0
+
+    def voice_available(self) -> np.ndarray:
+        """Live agents whose voice-reminder press would start an event now `[B, N]`: inducement on,
+        not an inducee, cooldown run out, fewer than `max_uses` this episode (ENV_SPEC)."""
+        ind = self.config.inducement
+        if not ind.enabled:
+            return np.zeros_like(self.alive)
+        return (
+            self.alive
+            & ~self.inducee()
+            & (self.steps_since_reminder >= self.cooldown_steps)
+            & (self.reminders_used < ind.max_uses)
+        )
 
     def inducee(self) -> np.ndarray:
         """Live agents that are recipients of at least one running event [B, N]."""
