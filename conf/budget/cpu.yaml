@@ -1,10 +1,17 @@
 # @package _global_
-# Sized for a 2-core machine: the whole paper study (17 runs, benchmarks/paper_study.py) took 57
-# minutes of runs there, 1.8-7.4 minutes per experiment (bfloat16 matmuls, curiosity on; the
-# host's speed varied ~2x). That is ~1.6% of the paper's training: see README.  [A]
+# Sized for a 2-core machine: the 17-run paper study (benchmarks/paper_study.py) in about an
+# hour of runs, ~3% of the paper's training (see README).  [A]
 budget:
   num_envs: 64
-  stage1_frames: 122880       # env-steps on random spawns (60 iterations of 2,048; ~400 episodes)
+  stage1_frames: 245760       # env-steps on random spawns (120 iterations of 2,048; ~800 episodes)
   stage2_episodes: 128        # episodes on the set spawn (two per environment)
   test_episodes: 1000         # [P]
   checkpoint_interval: 10
+# At this budget the paper's sparse rewards teach nothing (results/paper-study-sparse/: 0%
+# success in all nine experiments); a potential-based progress reward (0.1 per metre gained
+# towards the goal; it sums to 0.1 x (first - last distance) over an episode, so it cannot be
+# farmed) is what lets five agents learn to walk to their goals (S1: 0% -> 86% at 122,880
+# env-steps). The paper's budget keeps the paper's rewards.  [A]
+env:
+  rewards:
+    goal_progress_per_metre: 0.1
