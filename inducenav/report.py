@@ -169,6 +169,11 @@ def load_run(path: Path) -> Run:
             raise KeyError("no success_rate aggregate")
     except (json.JSONDecodeError, KeyError, TypeError) as err:
         run.metrics, run.problem = None, f"unreadable test/metrics.json ({err.__class__.__name__}: {err})"
+    else:
+        # The situation the test really ran: a `scenario.path=...` run keeps the composed
+        # scenario's name in config.yaml, the file's own name is in the metrics.
+        if isinstance(run.metrics.get("scenario"), str):
+            run.scenario = run.metrics["scenario"]
     return run
 
 

@@ -69,6 +69,15 @@ def test_defaults_are_the_papers_stated_values():
     assert paper.budget.stage2_episodes == 3000 and paper.budget.stage1_frames == 7_500_000
 
 
+def test_only_the_cpu_budget_adds_the_progress_reward_and_the_command_line_wins():
+    assert composed("budget=cpu").env.rewards.goal_progress_per_metre == pytest.approx(0.1)
+    for budget in ("paper", "smoke"):
+        assert composed(f"budget={budget}").env.rewards.goal_progress_per_metre == 0.0
+    cfg = composed("+experiment=s3_inducement", "budget=cpu", "env.rewards.goal_progress_per_metre=0")
+    assert cfg.env.rewards.goal_progress_per_metre == 0.0
+    assert to_objects(cfg)["env"].rewards.goal_progress_per_metre == 0.0
+
+
 def test_loggers_compose_several_at_once_or_none():
     cfg = composed("logger=[csv,tensorboard,wandb]")
     assert cfg.logger.csv is not None and cfg.logger.tensorboard is not None and cfg.logger.wandb.mode == "offline"

@@ -125,6 +125,16 @@ def test_an_experiment_with_no_tested_run_is_listed_not_dropped(tmp_path):
     assert "missing test results" in md and "0/1" in md
 
 
+def test_a_scenario_file_run_is_filed_under_the_scenario_it_tested(tmp_path):
+    # `scenario.path=one_agent.yaml` keeps the composed scenario's name (s3) in config.yaml;
+    # the test metrics name the file's own scenario.
+    run = make_run(tmp_path, "one_agent_check", 0, "s3", False, fake_metrics(1.0, 6.0, 0.0, 0.0))
+    metrics = json.loads((run / "test" / "metrics.json").read_text())
+    (run / "test" / "metrics.json").write_text(json.dumps(metrics | {"scenario": "one_agent"}))
+    (row,) = build_report([tmp_path], tmp_path / "report")["experiments"]
+    assert row["situation"] == "one_agent"
+
+
 def test_runs_are_found_at_or_below_the_given_paths_and_hidden_folders_are_skipped(runs):
     root, _ = runs
     (root / "s1_ideal_seed4" / ".hydra").mkdir()
