@@ -54,10 +54,11 @@ def planned_runs(only: set[str] | None, seeds: list[int] | None) -> list[tuple[s
     if unknown:
         raise SystemExit(f"--only: unknown experiment(s) {unknown}; allowed: {sorted(known)}")
     runs = []
-    # Seed-major order: a study stopped early still has one seed of every experiment.
-    for seed in range(max(n for _, n in PLAN)):
+    # Seed-major order: a study stopped early still has one seed of every experiment. Given
+    # seeds replace the plan's (they may go past its three), for every selected experiment.
+    for seed in seeds if seeds is not None else range(max(n for _, n in PLAN)):
         for name, n in PLAN:
-            if seed < n and (only is None or name in only) and (seeds is None or seed in seeds):
+            if (only is None or name in only) and (seeds is not None or seed < n):
                 runs.append((name, seed))
     return runs
 
@@ -120,7 +121,9 @@ def main() -> None:
     parser.add_argument("--out", type=Path, default=REPO / "results" / "paper-study")
     parser.add_argument("--work", type=Path, default=REPO / "runs" / "paper-study")
     parser.add_argument("--only", default=None, help="comma-separated experiment names")
-    parser.add_argument("--seeds", default=None, help="comma-separated seeds (default: the plan's)")
+    parser.add_argument(
+        "--seeds", default=None, help="comma-separated seeds for every selected experiment (default: the plan's)"
+    )
     parser.add_argument("--dry-run", action="store_true", help="print the plan and stop")
     parser.add_argument("overrides", nargs="*", help="extra Hydra overrides for every new run")
     args = parser.parse_args()
@@ -157,7 +160,9 @@ def main() -> None:
             study["runs"][key] = record | {"commit": commit, "finished": time.strftime("%Y-%m-%d %H:%M:%S")}
         copy_results(Path(record["run_dir"]), out)
         study_file.write_text(json.dumps(study, indent=2))
-    report = [sys.executable, "-m", "inducenav.report", str(out / "runs"), f"out={out / 'report'}"]
+    # Paths relative to the repository where they can be: the report is committed with them.
+    runs_dir, report_dir = (os.path.relpath(p, REPO) for p in (out / "runs", out / "report"))
+    report = [sys.executable, "-m", "inducenav.report", runs_dir, f"out={report_dir}"]
     print(f"[study] report: {' '.join(report[1:])}", flush=True)
     subprocess.run(report, cwd=REPO, check=True)
 

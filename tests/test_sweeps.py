@@ -279,5 +279,9 @@ def test_the_paper_study_plan_has_three_seeds_for_s3_and_s2_2_and_one_seed_of_al
     assert seeds["s2_2_no_inducement"] == [0, 1, 2] and seeds["s1_ideal"] == [0]
     assert [s for _, s in runs[:9]] == [0] * 9  # a study stopped early still has every experiment
     assert study.planned_runs({"s3_inducement"}, [1, 2]) == [("s3_inducement", 1), ("s3_inducement", 2)]
+    # Given seeds replace the plan's, also for an experiment the plan runs once.
+    assert study.planned_runs({"s1_ideal", "s1_inducement"}, [1, 2]) == [
+        ("s1_inducement", 1), ("s1_ideal", 1), ("s1_inducement", 2), ("s1_ideal", 2),
+    ]  # fmt: skip
     with pytest.raises(SystemExit, match="s3_inducment"):
         study.planned_runs({"s3_inducment"}, None)
