@@ -64,7 +64,7 @@ class InducementConfig:
     inducer_min_progress: float
     inducee_min_separation_gain: float
     inducee_min_displacement: float
-    mask_unavailable: bool = False
+    mask_unavailable: bool
 
 
 @dataclasses.dataclass
@@ -76,7 +76,7 @@ class RewardConfig:
     inducee_success: float
     inducee_failure: float
     group_penalty_per_second: float
-    goal_progress_per_metre: float = 0.0
+    goal_progress_per_metre: float
 
 
 @dataclasses.dataclass
