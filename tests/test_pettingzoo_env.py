@@ -202,16 +202,17 @@ def test_action_mask_blocks_voice_without_inducement(enabled):
     expected[-1] = enabled
     _, infos = env.reset()
     for info in infos.values():
-        assert info["action_mask"].dtype == bool
-        np.testing.assert_array_equal(info["action_mask"], expected)
+        mask = info["action_mask"]  # gymnasium's MultiDiscrete format: one int8 array per branch
+        assert isinstance(mask, tuple) and [m.shape for m in mask] == [(5,), (3,), (2,)]
+        assert all(m.dtype == np.int8 for m in mask)
+        np.testing.assert_array_equal(np.concatenate(mask), expected)
     _, _, _, _, infos = env.step({})
     for info in infos.values():
-        np.testing.assert_array_equal(info["action_mask"], expected)
-    # The masked choice is what a masked sampler never picks.
+        np.testing.assert_array_equal(np.concatenate(info["action_mask"]), expected)
+    # The info's mask goes straight into the space's sampler, which never picks the masked choice.
     space = env.action_space("agent_0")
     space.seed(0)
-    masks = tuple(np.split(expected.astype(np.int8), np.cumsum(space.nvec)[:-1]))
-    picks = np.array([space.sample(mask=masks) for _ in range(50)])
+    picks = np.array([space.sample(mask=infos["agent_0"]["action_mask"]) for _ in range(50)])
     assert picks[:, 2].any() == enabled
 
 
@@ -362,7 +363,7 @@ def test_action_mask_tracks_voice_availability_when_asked():
     # each other but 6 m from the target, so only the target's own choice becomes unavailable.
     env = parallel_env("s3", inducement={"mask_unavailable": True})
     _, infos = env.reset()
-    assert all(info["action_mask"][-1] for info in infos.values())
+    assert all(info["action_mask"][2][1] for info in infos.values())
     _, _, _, _, infos = env.step({"agent_0": [0, 0, 1]})
-    assert [bool(infos[a]["action_mask"][-1]) for a in env.possible_agents] == [False, True, True]
+    assert [bool(infos[a]["action_mask"][2][1]) for a in env.possible_agents] == [False, True, True]
     assert env.world.voice_available()[0].tolist() == [False, True, True]

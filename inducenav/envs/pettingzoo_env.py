@@ -43,9 +43,11 @@ class InduceNavParallelEnv(ParallelEnv):
     agent is on its goal). The two parts are in `infos[agent]` as `"individual_reward"` and
     `"group_reward"`; MA-POCA-style learners should read them from there.
 
-    Infos: every agent's info has `"action_mask"`, a flat boolean array of the concatenated
-    per-branch masks (5 + 3 + 2 = 10 entries). All entries are True, except the voice-reminder
-    choice (the last entry) in the no-inducement ablation (`inducement.enabled: false`) and, with
+    Infos: every agent's info has `"action_mask"` in gymnasium's `MultiDiscrete` mask format, a
+    tuple of one int8 array per branch (5, 3 and 2 entries), so that
+    `env.action_space(agent).sample(mask=info["action_mask"])` (as PettingZoo's API test does)
+    draws an allowed action. All entries are 1, except the voice-reminder choice (entry 1 of
+    the third array) in the no-inducement ablation (`inducement.enabled: false`) and, with
     `inducement.mask_unavailable: true`, while a press would do nothing (cooldown, use limit,
     being an inducee); without that option a reminder pressed when unavailable does nothing.
     On the step an episode ends, each agent in that step's dicts also gets `"episode"`: the
@@ -114,11 +116,12 @@ class InduceNavParallelEnv(ParallelEnv):
         self._action_mask = mask
         self.last_episode: dict[str, np.ndarray] | None = None
 
-    def _agent_action_mask(self, index: int) -> np.ndarray:
+    def _agent_action_mask(self, index: int) -> tuple[np.ndarray, ...]:
+        """Agent `index`'s mask as gymnasium's `MultiDiscrete.sample` takes it: int8 per branch."""
         mask = self._action_mask.copy()
         if self.config.inducement.enabled and self.config.inducement.mask_unavailable:
             mask[sum(ACTION_NVEC[:2]) + 1] = bool(self.world.voice_available()[0, index])
-        return mask
+        return tuple(np.split(mask.astype(np.int8), np.cumsum(ACTION_NVEC)[:-1]))
 
     # ------------------------------------------------------------------ spaces
     def observation_space(self, agent: AgentID) -> spaces.Box:
