@@ -23,7 +23,7 @@ import numpy as np
 from gymnasium import logger, spaces
 from pettingzoo import ParallelEnv
 
-from inducenav.sim import ACTION_NVEC, Scenario, SimConfig, World
+from inducenav.sim import ACTION_NVEC, VOICE_INDEX, Scenario, SimConfig, World
 from inducenav.sim.config import resolve_config
 from inducenav.sim.world import GOAL_FEATURES, RAY_FEATURES, STATUS_FEATURES
 
@@ -112,16 +112,16 @@ class InduceNavParallelEnv(ParallelEnv):
         self.action_spaces = {agent: spaces.MultiDiscrete(ACTION_NVEC) for agent in self.possible_agents}
         mask = np.ones(sum(ACTION_NVEC), dtype=bool)
         if not self.config.inducement.enabled:
-            mask[sum(ACTION_NVEC[:2]) + 1] = False  # the voice-reminder choice
+            mask[VOICE_INDEX] = False
         self._action_mask = mask
         self.last_episode: dict[str, np.ndarray] | None = None
 
-    def _agent_action_mask(self, index: int) -> tuple[np.ndarray, ...]:
-        """Agent `index`'s mask as gymnasium's `MultiDiscrete.sample` takes it: int8 per branch."""
-        mask = self._action_mask.copy()
-        if self.config.inducement.enabled and self.config.inducement.mask_unavailable:
-            mask[sum(ACTION_NVEC[:2]) + 1] = bool(self.world.voice_available()[0, index])
-        return tuple(np.split(mask.astype(np.int8), np.cumsum(ACTION_NVEC)[:-1]))
+    def _action_masks(self) -> list[tuple[np.ndarray, ...]]:
+        """Every agent's mask as gymnasium's `MultiDiscrete.sample` takes it (int8 per branch)."""
+        masks = np.broadcast_to(self._action_mask, (self.world.n_agents, self._action_mask.size)).copy()
+        if self.config.inducement.mask_unavailable:  # (never available with inducement off)
+            masks[:, VOICE_INDEX] = self.world.voice_available()[0]
+        return [tuple(np.split(m.astype(np.int8), np.cumsum(ACTION_NVEC)[:-1])) for m in masks]
 
     # ------------------------------------------------------------------ spaces
     def observation_space(self, agent: AgentID) -> spaces.Box:
@@ -140,7 +140,8 @@ class InduceNavParallelEnv(ParallelEnv):
         obs = self._flat_observations(self.world.reset())
         self.agents = list(self.possible_agents)
         observations = {agent: obs[i] for i, agent in enumerate(self.agents)}
-        infos = {agent: {"action_mask": self._agent_action_mask(i)} for i, agent in enumerate(self.agents)}
+        masks = self._action_masks()
+        infos = {agent: {"action_mask": masks[i]} for i, agent in enumerate(self.agents)}
         return observations, infos
 
     def step(self, actions: Mapping[AgentID, Any]) -> tuple[dict, dict, dict, dict, dict]:
@@ -169,6 +170,7 @@ class InduceNavParallelEnv(ParallelEnv):
             self.last_episode = {k: v[0] for k, v in result.episodes.items() if k != "env_index"}
             episode = self.last_episode
 
+        masks = self._action_masks()
         observations, rewards, terminations, truncations, infos = {}, {}, {}, {}, {}
         for agent in self.agents:
             i = self._index[agent]
@@ -178,7 +180,7 @@ class InduceNavParallelEnv(ParallelEnv):
             terminations[agent] = bool(result.agent_terminated[0, i])
             truncations[agent] = truncated and not terminations[agent]
             info = {
-                "action_mask": self._agent_action_mask(i),
+                "action_mask": masks[i],
                 "individual_reward": individual,
                 "group_reward": group_reward,
             }

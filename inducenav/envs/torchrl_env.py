@@ -16,7 +16,7 @@ from tensordict import TensorDict, TensorDictBase
 from torchrl.data import Bounded, Categorical, Composite, MultiCategorical, Unbounded
 from torchrl.envs import EnvBase
 
-from inducenav.sim import ACTION_NVEC, SimConfig, World
+from inducenav.sim import ACTION_NVEC, VOICE_INDEX, SimConfig, World
 from inducenav.sim.config import resolve_config
 from inducenav.sim.world import GOAL_FEATURES, RAY_FEATURES, STATUS_FEATURES
 
@@ -42,7 +42,6 @@ AGENT_EPISODE_KEYS = {
     "path_length": torch.float32,
     "return": torch.float32,
 }
-VOICE_INDEX = ACTION_NVEC[0] + ACTION_NVEC[1] + 1  # the "voice reminder" entry of the flat mask
 
 
 class InduceNavEnv(EnvBase):
@@ -98,7 +97,7 @@ class InduceNavEnv(EnvBase):
         """This step's mask: the static one, with the voice choice masked where a press would do
         nothing when `inducement.mask_unavailable` is set."""
         mask = self._action_mask.clone()
-        if self.sim_config.inducement.enabled and self.sim_config.inducement.mask_unavailable:
+        if self.sim_config.inducement.mask_unavailable:  # (never available with inducement off)
             mask[..., VOICE_INDEX] = torch.from_numpy(self.world.voice_available())
         return mask
 

@@ -2,7 +2,7 @@
 
 from inducenav.sim.config import RAY_TAGS, ConfigError, SimConfig, resolve_config
 from inducenav.sim.scenario import Scenario, ScenarioError, available_scenarios, load_scenario
-from inducenav.sim.world import ACTION_NVEC, StepResult, World
+from inducenav.sim.world import ACTION_NVEC, VOICE_INDEX, StepResult, World
 
 __all__ = [
     "ACTION_NVEC",
@@ -12,6 +12,7 @@ __all__ = [
     "ScenarioError",
     "SimConfig",
     "StepResult",
+    "VOICE_INDEX",
     "World",
     "available_scenarios",
     "load_scenario",

@@ -21,6 +21,7 @@ LINEAR_CHOICES = 5  # none, forward, backward, left, right
 ROTATION_CHOICES = 3  # none, clockwise, counter-clockwise
 INDUCE_CHOICES = 2  # none, voice reminder
 ACTION_NVEC = (LINEAR_CHOICES, ROTATION_CHOICES, INDUCE_CHOICES)
+VOICE_INDEX = LINEAR_CHOICES + ROTATION_CHOICES + 1  # "voice reminder" in the flat, concatenated mask
 
 N_TAGS = len(RAY_TAGS)
 RAY_FEATURES = N_TAGS + 2  # tag one-hot, hit-nothing flag, hit fraction
@@ -245,14 +246,15 @@ class World:
         reward = np.zeros((self.num_envs, self.n_agents))
 
         self._start_reminders(actions[..., 2] == 1)
-        goal_dist_before = np.linalg.norm(self.goal - self.pos, axis=-1)
+        shaping = rewards.goal_progress_per_metre
+        goal_dist_before = np.linalg.norm(self.goal - self.pos, axis=-1) if shaping else None
         crashed_now = self._move(actions[..., 0], actions[..., 1])
         reward += np.where(crashed_now, rewards.collision, 0.0)
-        if rewards.goal_progress_per_metre:
+        if shaping:
             # Potential-based shaping (Phi = -k * distance to goal): over an episode it sums to
             # k * (first - last distance), so it cannot be farmed by circling.
             progress = goal_dist_before - np.linalg.norm(self.goal - self.pos, axis=-1)
-            reward += np.where(crashed_now, 0.0, rewards.goal_progress_per_metre * progress)
+            reward += np.where(crashed_now, 0.0, shaping * progress)
         reward += self._advance_events()
 
         on_goal = self._on_goal()
