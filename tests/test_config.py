@@ -71,6 +71,8 @@ def test_defaults_are_the_papers_stated_values():
 
 def test_only_the_cpu_budget_adds_the_progress_reward_and_the_command_line_wins():
     assert composed("budget=cpu").env.rewards.goal_progress_per_metre == pytest.approx(0.1)
+    assert composed("budget=cpu").env.rewards.progress_distance == "geodesic"
+    assert composed("budget=paper").env.rewards.progress_distance == "euclidean"
     for budget in ("paper", "smoke"):
         assert composed(f"budget={budget}").env.rewards.goal_progress_per_metre == 0.0
     cfg = composed("+experiment=s3_inducement", "budget=cpu", "env.rewards.goal_progress_per_metre=0")
@@ -111,6 +113,7 @@ def test_an_unknown_group_option_fails():
     "override,error,match",
     [
         ("env.dt=-0.1", ConfigError, "env.dt=-0.1"),
+        ("env.rewards.progress_distance=manhattan", ConfigError, "env.rewards.progress_distance='manhattan'"),
         ("algo.minibatch_size=4096", ConfigError, "algo.minibatch_size=4096"),
         ("algo.frames_per_batch=1000", ConfigError, "algo.frames_per_batch=1000"),
         ("budget.stage1_frames=0", ConfigError, "budget.stage1_frames=0"),

@@ -12,6 +12,10 @@ budget:
 # towards the goal; it sums to 0.1 x (first - last distance) over an episode, so it cannot be
 # farmed) is what lets five agents learn to walk to their goals (S1: 0% -> 86% at 122,880
 # env-steps). The paper's budget keeps the paper's rewards.  [A]
+# Distance is measured along the shortest way around the walls (geodesic): in a straight line a
+# goal behind a wall pays for walking into it, which kept the agents of S2 and S3 away from the
+# corridor and the door (results/paper-study-euclidean/). In S1 (no walls) the two are the same.  [A]
 env:
   rewards:
     goal_progress_per_metre: 0.1
+    progress_distance: geodesic

@@ -37,3 +37,5 @@ rewards:
   inducee_failure: -0.12                          # [A]
   group_penalty_per_second: -0.03333333333333333  # [P for the -1.0 maximum over 30 s]
   goal_progress_per_metre: 0.0                    # [A] potential-based shaping, k per metre closer to the goal (paper: none)
+  progress_distance: euclidean                    # [A] euclidean | geodesic (shortest way around the walls) for that reward
+  geodesic_clearance: 0.5                         # [A] geodesic: its waypoints stand this far out from wall ends

@@ -20,6 +20,7 @@ DEFAULT_ENV_FILE = CONF_DIR / "env" / "default.yaml"
 
 SPAWN_VARIANTS = ("set", "random")
 COLLISION_MODES = ("remove", "penalize")
+PROGRESS_DISTANCES = ("euclidean", "geodesic")
 #: Ray tags in one-hot order (ENV_SPEC conventions); fixed because observation shapes depend on it.
 RAY_TAGS = ("wall", "agent", "inducer")
 
@@ -77,6 +78,8 @@ class RewardConfig:
     inducee_failure: float
     group_penalty_per_second: float
     goal_progress_per_metre: float
+    progress_distance: str
+    geodesic_clearance: float
 
 
 @dataclasses.dataclass
@@ -134,6 +137,14 @@ class SimConfig:
         for key in ("width", "depth", "forward_speed", "backward_speed", "side_speed", "rotation_speed_deg"):
             value = getattr(self.agent, key)
             need(value > 0, f"agent.{key}", value, "must be > 0")
+        rw = self.rewards
+        need(
+            rw.progress_distance in PROGRESS_DISTANCES,
+            "rewards.progress_distance",
+            rw.progress_distance,
+            f"one of {PROGRESS_DISTANCES}",
+        )
+        need(rw.geodesic_clearance > 0, "rewards.geodesic_clearance", rw.geodesic_clearance, "must be > 0")
         need(self.sensor.n_rays >= 1, "sensor.n_rays", self.sensor.n_rays, "must be >= 1")
         need(0 < self.sensor.fov_deg <= 360, "sensor.fov_deg", self.sensor.fov_deg, "must be in (0, 360]")
         need(self.sensor.ray_length > 0, "sensor.ray_length", self.sensor.ray_length, "must be > 0")

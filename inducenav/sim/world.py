@@ -14,6 +14,7 @@ import numpy as np
 
 from inducenav.sim import geometry
 from inducenav.sim.config import RAY_TAGS, SimConfig
+from inducenav.sim.paths import GeodesicDistance
 from inducenav.sim.scenario import Scenario, load_scenario
 
 # Action indices (ENV_SPEC conventions).
@@ -68,6 +69,12 @@ class World:
         self.half_extents = self.config.agent.half_extents
         self.room_diagonal = float(np.hypot(*self.scenario.room))
         self._set_rates()
+        rw = self.config.rewards
+        self.geodesic = (
+            GeodesicDistance(self.scenario.walls, self.scenario.room, rw.geodesic_clearance)
+            if rw.goal_progress_per_metre and rw.progress_distance == "geodesic"
+            else None
+        )
         sensor = self.config.sensor
         half_fov = np.deg2rad(sensor.fov_deg) / 2.0
         self.ray_offsets = np.linspace(-half_fov, half_fov, sensor.n_rays) if sensor.n_rays > 1 else np.zeros(1)
@@ -118,6 +125,10 @@ class World:
         self.inducee_events = np.zeros((B, N), dtype=np.int64)
         self.inducee_successes = np.zeros((B, N), dtype=np.int64)
         self.path_length = np.zeros((B, N))
+        # Progress reward: each agent's distance to its goal as the reward measures it.
+        self.progress_distance = np.zeros((B, N))
+        n_waypoints = len(self.geodesic.waypoints) if self.geodesic is not None else 0
+        self.goal_waypoint_distance = np.zeros((B, N, n_waypoints))
         self.episode_return = np.zeros((B, N))
         self.group_return = np.zeros(B)
 
@@ -162,6 +173,10 @@ class World:
                 self.group_return,
             ):
                 counter[idx] = 0
+            if self.geodesic is not None:
+                self.goal_waypoint_distance[idx] = self.geodesic.goal_table(self.goal[idx])
+            if self.config.rewards.goal_progress_per_metre:
+                self.progress_distance[idx] = self._measure_progress_distance(idx)
             on_goal = self._on_goal()
             self._record_arrivals(on_goal, idx_mask=mask)
             self.converge_step[idx] = np.where(on_goal[idx].all(-1), 0, -1)
@@ -247,13 +262,14 @@ class World:
 
         self._start_reminders(actions[..., 2] == 1)
         shaping = rewards.goal_progress_per_metre
-        goal_dist_before = np.linalg.norm(self.goal - self.pos, axis=-1) if shaping else None
         crashed_now = self._move(actions[..., 0], actions[..., 1])
         reward += np.where(crashed_now, rewards.collision, 0.0)
         if shaping:
             # Potential-based shaping (Phi = -k * distance to goal): over an episode it sums to
             # k * (first - last distance), so it cannot be farmed by circling.
-            progress = goal_dist_before - np.linalg.norm(self.goal - self.pos, axis=-1)
+            distance = self._measure_progress_distance()
+            progress = self.progress_distance - distance
+            self.progress_distance = distance
             reward += np.where(crashed_now, 0.0, shaping * progress)
         reward += self._advance_events()
 
@@ -421,6 +437,13 @@ class World:
         return (self.event_recipients & (self.event_steps_left > 0)[..., None]).any(1) & self.alive
 
     # ------------------------------------------------------------------ observation
+    def _measure_progress_distance(self, idx: np.ndarray | slice = slice(None)) -> np.ndarray:
+        """Distance `[B, N]` of each agent (in environments `idx`) to its goal, as the progress
+        reward measures it: straight, or around the walls (geodesic)."""
+        if self.geodesic is None:
+            return np.linalg.norm(self.goal[idx] - self.pos[idx], axis=-1)
+        return self.geodesic.distance(self.pos[idx], self.goal[idx], self.goal_waypoint_distance[idx])
+
     def _on_goal(self) -> np.ndarray:
         return (np.linalg.norm(self.goal - self.pos, axis=-1) < self.config.goal_radius) & self.alive
 

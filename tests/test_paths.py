@@ -1,0 +1,103 @@
+"""Geodesic (around the walls) goal distance for the progress reward, against hand-computed paths."""
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from inducenav.sim import SimConfig, World
+from inducenav.sim.paths import GeodesicDistance
+from inducenav.sim.scenario import load_scenario
+from tests.conftest import act, make_world
+
+CLEARANCE = 0.5
+C = CLEARANCE / np.sqrt(2.0)  # waypoints sit diagonally off each wall end
+ROOM = (15.0, 15.0)
+LOWER_WALL = np.array([[0.0, -7.5, 0.0, -0.6]])  # S3's wall below the door, alone
+
+
+def geodesic_to(walls, goal):
+    paths = GeodesicDistance(walls, ROOM, CLEARANCE)
+    goal = np.asarray(goal, dtype=np.float64)
+    table = paths.goal_table(goal)
+    return lambda p: float(paths.distance(np.asarray(p, dtype=np.float64), goal, table))
+
+
+def test_waypoints_skip_ends_on_the_outer_walls():
+    paths = GeodesicDistance(LOWER_WALL, ROOM, CLEARANCE)
+    expected = [[-C, -0.6 - C], [-C, -0.6 + C], [C, -0.6 - C], [C, -0.6 + C]]
+    np.testing.assert_allclose(sorted(paths.waypoints.tolist()), expected)
+
+
+def test_a_goal_in_sight_or_no_walls_is_the_straight_line():
+    d = geodesic_to(LOWER_WALL, (2.0, 3.0))
+    assert d((-2.0, 3.0)) == 4.0  # over the wall's free end
+    d = geodesic_to(np.zeros((0, 4)), (2.0, -3.0))
+    assert d((-2.0, -3.0)) == 4.0
+
+
+def test_around_a_wall_end_hand_computed():
+    # (-2, -3) to (2, -3) with the wall x = 0 below y = -0.6 between: up to the waypoint left of
+    # the end, across to the one right of it (the diagonal one would graze the end), down.
+    d = geodesic_to(LOWER_WALL, (2.0, -3.0))
+    expected = 2 * np.hypot(2.0 - C, 2.4 + C) + 2 * C
+    assert d((-2.0, -3.0)) == pytest.approx(expected, abs=1e-12)
+    true_geodesic = 2 * np.hypot(2.0, 2.4)  # taut around the end itself
+    assert true_geodesic < expected < true_geodesic + 2 * CLEARANCE
+
+
+def test_s2_1_the_way_round_the_lower_block_is_through_the_corridor():
+    # (-4, -3) to (4, -3): the lower block's walls are in the way; over its top-left corner,
+    # along the corridor, down past its top-right corner (shorter than around its bottom).
+    sc = load_scenario("s2_1", SimConfig.default())
+    d = geodesic_to(sc.walls, (4.0, -3.0))
+    expected = 2 * np.hypot(1.5 - C, 2.0 + C) + 5.0 + 2 * C
+    assert d((-4.0, -3.0)) == pytest.approx(expected, abs=1e-12)
+
+
+@settings(max_examples=60, deadline=None)
+@given(
+    st.tuples(st.floats(-7.0, 7.0), st.floats(-7.0, 7.0)),
+    st.tuples(st.floats(-7.0, 7.0), st.floats(-7.0, 7.0)),
+)
+def test_geodesic_is_finite_never_shorter_than_straight_and_straight_when_in_sight(p, g):
+    sc = load_scenario("s3", SimConfig.default())
+    paths = GeodesicDistance(sc.walls, sc.room, CLEARANCE)
+    p, g = np.array(p), np.array(g)
+    d = paths.distance(p, g, paths.goal_table(g))
+    straight = np.linalg.norm(g - p)
+    assert np.isfinite(d) and d >= straight - 1e-9
+    if np.sign(p[0]) == np.sign(g[0]):  # same side of the wall: always in sight
+        assert d == pytest.approx(straight, rel=1e-12)
+
+
+GEODESIC = {"rewards": {"goal_progress_per_metre": 0.1, "progress_distance": "geodesic", "on_goal_per_second": 0.0}}
+
+
+def test_walking_at_a_wall_pays_what_the_way_round_gains():
+    # Facing the wall with the goal behind it: one forward step (0.14 m) gains only what it
+    # shortens the way round the wall's end, not the straight-line 0.014.
+    w = make_world([((-2.0, -3.0, 0.0), (2.0, -3.0))], walls=LOWER_WALL.tolist(), **GEODESIC)
+    d = geodesic_to(LOWER_WALL, (2.0, -3.0))
+    reward = w.step(act(w, linear=1)).reward[0, 0]
+    assert reward == pytest.approx(0.1 * (d((-2.0, -3.0)) - d((-1.86, -3.0))), abs=1e-12)
+    assert 0.0 < reward < 0.6 * 0.014
+
+
+def test_without_interior_walls_geodesic_rewards_are_the_straight_line_ones_exactly():
+    def rewards(distance: str) -> np.ndarray:
+        shaping = {"goal_progress_per_metre": 0.1, "progress_distance": distance}
+        config = SimConfig.default(spawn="random", rewards=shaping)
+        world = World("s1", config, num_envs=8, seed=3)
+        rng = np.random.default_rng(0)
+        out = []
+        for _ in range(40):
+            actions = np.stack([rng.integers(0, k, (8, world.n_agents)) for k in (5, 3, 2)], axis=-1)
+            result = world.step(actions)
+            out.append(result.reward)
+            ended = result.terminated | result.truncated
+            if ended.any():
+                world.reset(ended)
+        return np.stack(out)
+
+    np.testing.assert_array_equal(rewards("geodesic"), rewards("euclidean"))
