@@ -98,12 +98,3 @@ def test_point_segment_distance_and_wrap():
     d = geometry.point_segment_distance(np.array([[1.0, 1.0], [3.0, 0.0], [-1.0, -1.0]]), seg)[:, 0]
     np.testing.assert_allclose(d, [1.0, 1.0, np.sqrt(2.0)])
     np.testing.assert_allclose(geometry.wrap_angle(np.array([3 * np.pi / 2, -3 * np.pi / 2])), [-np.pi / 2, np.pi / 2])
-
-
-def test_segments_cross_walls_cases():
-    wall = np.array([[0.0, -1.0, 0.0, 1.0]])
-    starts = np.array([[-1.0, 0.0], [-1.0, 2.0], [-1.0, 1.0], [0.0, 2.0], [0.0, 0.5], [-1.0, 0.0]])
-    ends = np.array([[1.0, 0.0], [1.0, 2.0], [1.0, 1.0], [0.0, 3.0], [0.0, 3.0], [-0.5, 0.0]])
-    out = geometry.segments_cross_walls(starts, ends, wall)[:, 0]
-    # through; passes above; grazes the end (blocked); collinear apart; collinear overlap; stops short
-    assert out.tolist() == [True, False, True, False, True, False]

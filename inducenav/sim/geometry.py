@@ -160,25 +160,3 @@ def room_walls(width: float, height: float) -> np.ndarray:
     """The four outer walls `[4, 4]` of a room centred on the origin."""
     hx, hy = width / 2.0, height / 2.0
     return np.array([[-hx, -hy, hx, -hy], [hx, -hy, hx, hy], [hx, hy, -hx, hy], [-hx, hy, -hx, -hy]], dtype=np.float64)
-
-
-def segments_cross_walls(start: np.ndarray, end: np.ndarray, walls: np.ndarray) -> np.ndarray:
-    """Whether segments `start -> end` (both broadcast to `[..., 2]`) touch walls `[S, 4]`.
-
-    Returns `[..., S]`; touching (an end on a wall, or collinear overlap) counts as crossing,
-    so a line of sight through a wall's endpoint is blocked.
-    """
-    px, py = start[..., 0, None], start[..., 1, None]
-    qx, qy = end[..., 0, None], end[..., 1, None]
-    ax, ay, bx, by = walls[:, 0], walls[:, 1], walls[:, 2], walls[:, 3]
-    ex, ey = bx - ax, by - ay
-    dx, dy = qx - px, qy - py
-    d1 = ex * (py - ay) - ey * (px - ax)  # sides of start and end relative to the wall's line
-    d2 = ex * (qy - ay) - ey * (qx - ax)
-    d3 = dx * (ay - py) - dy * (ax - px)  # sides of the wall's ends relative to the segment
-    d4 = dx * (by - py) - dy * (bx - px)
-    cross = (d1 * d2 <= 0.0) & (d3 * d4 <= 0.0)
-    # Bounding boxes must overlap too: this rules out disjoint collinear pieces.
-    cross &= (np.maximum(px, qx) >= np.minimum(ax, bx)) & (np.minimum(px, qx) <= np.maximum(ax, bx))
-    cross &= (np.maximum(py, qy) >= np.minimum(ay, by)) & (np.minimum(py, qy) <= np.maximum(ay, by))
-    return cross

@@ -30,17 +30,24 @@ class GeodesicDistance:
         self.walls = np.asarray(walls, dtype=np.float64).reshape(-1, 4)
         self.waypoints = _waypoints(self.walls, room, clearance)
         wp = self.waypoints
-        seen = ~geometry.segments_cross_walls(wp[:, None], wp[None, :], self.walls).any(-1)
+        seen = ~self._blocked(wp[:, None], wp[None, :])
         dist = np.where(seen, np.linalg.norm(wp[:, None] - wp[None, :], axis=-1), np.inf)
         np.fill_diagonal(dist, 0.0)
         for k in range(len(wp)):  # Floyd-Warshall: a few dozen waypoints, once per scenario
             dist = np.minimum(dist, dist[:, k, None] + dist[None, k, :])
         self.waypoint_distance = dist  # [M, M]
 
+    def _blocked(self, start: np.ndarray, end: np.ndarray) -> np.ndarray:
+        """Whether a wall cuts the straight line `start -> end` (both broadcast to `[..., 2]`).
+
+        The ray sensors' own test: touching a wall's end blocks, a wall seen edge-on does not.
+        """
+        return np.isfinite(geometry.ray_segment_fraction(start, end - start, self.walls)).any(0)
+
     def goal_table(self, goal: np.ndarray) -> np.ndarray:
         """Shortest distance `[..., M]` from every waypoint to `goal` `[..., 2]` (inf if walled off)."""
         wp = self.waypoints
-        seen = ~geometry.segments_cross_walls(wp, goal[..., None, :], self.walls).any(-1)  # [..., M]
+        seen = ~self._blocked(wp, goal[..., None, :])  # [..., M]
         last_leg = np.where(seen, np.linalg.norm(wp - goal[..., None, :], axis=-1), np.inf)
         return (self.waypoint_distance + last_leg[..., None, :]).min(-1, initial=np.inf)
 
@@ -53,8 +60,8 @@ class GeodesicDistance:
         direct = np.linalg.norm(goal - pos, axis=-1)
         if not len(self.walls):
             return direct
-        blocked = geometry.segments_cross_walls(pos, goal, self.walls).any(-1)
-        seen = ~geometry.segments_cross_walls(pos[..., None, :], self.waypoints, self.walls).any(-1)
+        blocked = self._blocked(pos, goal)
+        seen = ~self._blocked(pos[..., None, :], self.waypoints)
         first_leg = np.linalg.norm(self.waypoints - pos[..., None, :], axis=-1)
         around = np.where(seen, first_leg + table, np.inf).min(-1, initial=np.inf)
         return np.where(blocked & np.isfinite(around), around, direct)
