@@ -181,3 +181,60 @@ def test_voice_available_says_exactly_when_a_press_would_start_a_reminder():
     # With inducement off nobody can ever press.
     w = make_world([((0.0, 0.0, 0.0), (6.0, 0.0))], inducement={"enabled": False})
     assert not w.voice_available().any()
+
+
+# ------------------------------------------------------------------ step-aside shaping [A]
+STEP_ASIDE = {
+    "rewards": {
+        "on_goal_per_second": 0.0,
+        "group_penalty_per_second": 0.0,
+        "inducer_success": 0.0,
+        "inducer_failure": 0.0,
+        "inducee_success": 0.0,
+        "inducee_failure": 0.0,
+        "inducee_separation_per_metre": 0.1,
+    }
+}
+
+
+def test_step_aside_shaping_pays_k_per_metre_the_inducee_moves_away_during_the_event():
+    # Inducer 0 at the origin, its goal 6 m away; recipient 1 at 1.5 m (its goal 1 m away) facing
+    # away (+x) walks 0.14 m/step for 25 steps. Only the 20 steps of the event count: 0.1 x 2.8 m;
+    # the inducer and a third agent out of reach (3 m) get nothing.
+    w = make_world(
+        [((0.0, 0.0, 0.0), (-6.0, 0.0)), ((1.5, 0.0, 0.0), (1.5, 1.0)), ((0.0, 3.0, 90.0), (6.0, -6.0))],
+        **STEP_ASIDE,
+    )
+    rewards, _ = run(w, lambda i: ([0, 1, 1], 0, [1 if i == 1 else 0, 0, 0]), EVENT + 5)
+    np.testing.assert_allclose(rewards[:EVENT, 1], 0.1 * 0.14)
+    assert rewards[:, 1].sum() == pytest.approx(0.1 * 2.8)
+    assert (rewards[:, [0, 2]] == 0).all()
+
+
+def test_step_aside_shaping_counts_the_inducees_own_motion_only():
+    # The inducer walks straight at a recipient that stands still: the separation shrinks by
+    # 0.7 m, but the recipient did not move, so its shaping is 0. Walking back toward the
+    # inducer costs it: 5 steps of 0.07 m = -0.035.
+    w = make_world([((0.0, 0.0, 0.0), (6.0, 0.0)), ((2.0, 0.0, 0.0), (2.0, 1.0))], **STEP_ASIDE)
+    rewards, _ = run(w, lambda i: ([1 if i <= 5 else 0, 0], 0, [1 if i == 1 else 0, 0]), EVENT)
+    assert (rewards[:, 1] == 0).all()
+    w = make_world([((0.0, 0.0, 0.0), (6.0, 0.0)), ((2.0, 0.0, 0.0), (2.0, 1.0))], **STEP_ASIDE)
+    rewards, _ = run(w, lambda i: ([0, 2 if i <= 5 else 0], 0, [1 if i == 1 else 0, 0]), EVENT)
+    assert rewards[:, 1].sum() == pytest.approx(-0.1 * 0.35)
+
+
+def test_step_aside_shaping_needs_the_inducer_to_have_the_farther_goal():
+    # The recipient's goal (6.2 m) is farther than the inducer's (6 m): the request is not a fair
+    # one (ENV_SPEC's inducer condition), so stepping aside earns no shaping (two agents on
+    # their goals cannot farm it by calling each other).
+    w = make_world([((0.0, 0.0, 0.0), (-6.0, 0.0)), ((1.5, 0.0, 0.0), (1.5, -6.2))], **STEP_ASIDE)
+    rewards, _ = run(w, lambda i: ([0, 1], 0, [1 if i == 1 else 0, 0]), EVENT)
+    assert (rewards == 0).all()
+
+
+def test_step_aside_shaping_is_off_by_default_and_without_events():
+    w = make_world([((0.0, 0.0, 0.0), (-6.0, 0.0)), ((1.5, 0.0, 0.0), (6.0, 6.0))], **NO_GOAL_REWARD)
+    assert w.config.rewards.inducee_separation_per_metre == 0.0
+    shaped = make_world([((0.0, 0.0, 0.0), (-6.0, 0.0)), ((1.5, 0.0, 0.0), (6.0, 6.0))], **STEP_ASIDE)
+    rewards, _ = run(shaped, lambda i: ([0, 1], 0, 0), EVENT)  # nobody calls: no event, no shaping
+    assert (rewards == 0).all()

@@ -80,6 +80,7 @@ class RewardConfig:
     goal_progress_per_metre: float
     progress_distance: str
     geodesic_clearance: float
+    inducee_separation_per_metre: float
 
 
 @dataclasses.dataclass

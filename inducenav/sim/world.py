@@ -262,8 +262,15 @@ class World:
 
         self._start_reminders(actions[..., 2] == 1)
         shaping = rewards.goal_progress_per_metre
+        step_aside = rewards.inducee_separation_per_metre
+        if step_aside:
+            # Only events whose inducer had the farther goal (the paper's condition for a fair request).
+            pos_before = self.pos.copy()
+            pairs = self.event_recipients & (self.inducer() & self.event_goal_farther)[..., None]
         crashed_now = self._move(actions[..., 0], actions[..., 1])
         reward += np.where(crashed_now, rewards.collision, 0.0)
+        if step_aside:
+            reward += np.where(crashed_now, 0.0, step_aside * self._separation_gain(pos_before, pairs, crashed_now))
         if shaping:
             # Potential-based shaping (Phi = -k * distance to goal): over an episode it sums to
             # k * (first - last distance), so it cannot be farmed by circling.
@@ -414,6 +421,17 @@ class World:
         self.inducee_successes += (judged & recipient_ok).sum(1)
         self.event_recipients &= ~ending[..., None]
         return reward
+
+    def _separation_gain(self, pos_before: np.ndarray, pairs: np.ndarray, crashed_now: np.ndarray) -> np.ndarray:
+        """`[B, N]`: how much farther each inducee moved from the inducers of its running events
+        this step, by its own motion (measured from where each inducer stood before the step, so an
+        inducer walking up to it costs it nothing). Events whose inducer crashed now count for none."""
+        pairs = pairs & ~crashed_now[..., None]  # [B, inducer, recipient]
+        inducer_pos = pos_before[:, :, None, :]
+        gain = np.linalg.norm(self.pos[:, None] - inducer_pos, axis=-1) - np.linalg.norm(
+            pos_before[:, None] - inducer_pos, axis=-1
+        )
+        return np.where(pairs, gain, 0.0).sum(1)
 
     def inducer(self) -> np.ndarray:
         """Agents running a voice-reminder event right now [B, N]."""
