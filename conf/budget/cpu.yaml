@@ -1,6 +1,7 @@
 # @package _global_
 # Sized for a 2-core machine: the 17-run paper study (benchmarks/paper_study.py) took 64-67 minutes
-# of runs there, 2.8-4.9 minutes each; ~3% of the paper's training (see README).  [A]
+# of runs there, 2.8-4.9 minutes each (92 minutes, 3.4-6.8 each, on a slower host in session 5);
+# ~3% of the paper's training (see README).  [A]
 budget:
   num_envs: 64
   stage1_frames: 245760       # env-steps on random spawns (120 iterations of 2,048; ~800 episodes)
