@@ -114,6 +114,7 @@ def test_an_unknown_group_option_fails():
     [
         ("env.dt=-0.1", ConfigError, "env.dt=-0.1"),
         ("env.rewards.progress_distance=manhattan", ConfigError, "env.rewards.progress_distance='manhattan'"),
+        ("env.rewards.inducee_separation_per_metre=-0.1", ConfigError, "env.rewards.inducee_separation_per_metre=-0.1"),
         ("algo.minibatch_size=4096", ConfigError, "algo.minibatch_size=4096"),
         ("algo.frames_per_batch=1000", ConfigError, "algo.frames_per_batch=1000"),
         ("budget.stage1_frames=0", ConfigError, "budget.stage1_frames=0"),

@@ -39,4 +39,4 @@ rewards:
   goal_progress_per_metre: 0.0                    # [A] potential-based shaping, k per metre closer to the goal (paper: none)
   progress_distance: euclidean                    # [A] euclidean | geodesic (shortest way around the walls) for that reward
   geodesic_clearance: 0.5                         # [A] geodesic: its waypoints stand this far out from wall ends
-  inducee_separation_per_metre: 0.0               # [A] shaping, k per metre an inducee moves away from its inducer during the event (paper: none)
+  inducee_separation_per_metre: 0.0               # [A] shaping, k per metre an inducee moves away from an inducer with the farther goal during its event (paper: none)

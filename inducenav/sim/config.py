@@ -146,6 +146,12 @@ class SimConfig:
             f"one of {PROGRESS_DISTANCES}",
         )
         need(rw.geodesic_clearance > 0, "rewards.geodesic_clearance", rw.geodesic_clearance, "must be > 0")
+        need(
+            rw.inducee_separation_per_metre >= 0,
+            "rewards.inducee_separation_per_metre",
+            rw.inducee_separation_per_metre,
+            "must be >= 0 (a reward for stepping aside when asked)",
+        )
         need(self.sensor.n_rays >= 1, "sensor.n_rays", self.sensor.n_rays, "must be >= 1")
         need(0 < self.sensor.fov_deg <= 360, "sensor.fov_deg", self.sensor.fov_deg, "must be in (0, 360]")
         need(self.sensor.ray_length > 0, "sensor.ray_length", self.sensor.ray_length, "must be > 0")
