@@ -530,3 +530,42 @@ def test_packaged_files_round_trip_through_a_copy(tmp_path):
         path = tmp_path / f"copy_{name}.yaml"
         path.write_text(yaml.safe_dump(copy.deepcopy(data)))
         assert load_scenario(path) == load_scenario(name)
+
+
+def test_s3_set_spawn_is_solved_by_the_papers_inducing_policy():
+    """A scripted version of what the paper's S3 agents learn: the target walks to the door
+    (x = -1.3, within 2.5 m of both blockers), calls, waits 0.5 s and walks on; the blockers back
+    away from each other for the event's 2 s (0.7 m/s), then walk back once the target is past.
+    The group converges in 7.3 s with nobody crashing, and the target's event succeeds; the
+    blockers' do not (the target walks towards them during the event, so their distance to it
+    does not grow by 0.5 m)."""
+    from inducenav.sim import World
+
+    world = World("s3", SimConfig.default(), num_envs=1)
+    called_at = None
+    for step in range(world.max_steps):
+        action = np.zeros((1, 3, 3), dtype=np.int64)
+        target_x = world.pos[0, 0, 0]
+        if called_at is None:
+            action[0, 0, 0] = 1  # forward
+            if target_x >= -1.3:
+                action[0, 0] = (0, 0, 1)  # stop and call
+                called_at = step
+        else:
+            since = step - called_at
+            target_home = np.linalg.norm(world.goal[0, 0] - world.pos[0, 0]) <= 0.1
+            action[0, 0, 0] = 0 if since < 5 or target_home else 1
+            for k in (1, 2):
+                if since < 20:
+                    action[0, k, 0] = 2  # backward: blue to +y, purple to -y
+                elif target_x > 2.0 and np.linalg.norm(world.goal[0, k] - world.pos[0, k]) > 0.1:
+                    action[0, k, 0] = 1  # forward, back to the goal
+        result = world.step(action)
+        if result.episodes is not None:
+            break
+    episodes = result.episodes
+    assert episodes["success"][0]
+    assert episodes["convergence_time"][0] == pytest.approx(7.3)
+    assert not world.crashed.any()
+    assert world.inducer_successes[0].tolist() == [1, 0, 0]
+    assert world.inducee_events[0].tolist() == [0, 1, 1] and world.inducee_successes[0].sum() == 0
