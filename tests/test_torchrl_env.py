@@ -163,6 +163,25 @@ def test_partial_reset_through_reset_key():
     assert torch.equal(out["agents", "observation", "rays"][1:], last["agents", "observation", "rays"][1:])
 
 
+def test_a_loaded_world_state_is_continued_by_the_next_reset():
+    # Crashes and reminders happen in 60 random steps of S3: the restored episodes keep them.
+    env = InduceNavEnv("s3", num_envs=4, spawn="random", seed=1)
+    td = env.rollout(60, fixed_policy(random_actions(60, 4, 3)), break_when_any_done=False)
+    state = env.world_state()
+    assert isinstance(state["arrays"]["pos"], torch.Tensor)
+    fresh = InduceNavEnv("s3", num_envs=4, spawn="random", seed=2)
+    fresh.load_world_state(state)
+    out = fresh.reset()
+    current = td[:, -1]["next"]
+    for key in (("agents", "observation", "rays"), ("agents", "observation", "goal"), ("agents", "alive")):
+        assert torch.equal(out[key], current[key]), key
+    assert torch.equal(out["agents", "action_mask"], current["agents", "action_mask"])
+    np.testing.assert_array_equal(fresh.world.t, env.world.t)
+    # Only the first reset continues; the next starts new episodes.
+    fresh.reset()
+    assert (fresh.world.t == 0).all()
+
+
 def test_bad_arguments_are_rejected():
     with pytest.raises(ValueError, match="render_mode"):
         InduceNavEnv("s3", render_mode="human")

@@ -109,11 +109,34 @@ def test_a_killed_run_resumes_from_its_last_checkpoint_on_the_same_schedule(tmp_
         killed.fit(256 * 4, checkpoint_dir=tmp_path / "c", checkpoint_interval=1, progress=False)
     resumed = tiny_trainer(seed=2)
     metrics = resumed.fit(256 * 4, checkpoint_dir=tmp_path / "c", resume=tmp_path / "c", progress=False)
-    assert resumed.counters["frames"] == whole.counters["frames"] == 256 * 4
-    assert resumed.counters["iterations"] == 4
+    assert resumed.counters == whole.counters
+    assert resumed.counters["frames"] == 256 * 4 and resumed.counters["iterations"] == 4
     lr = resumed.optimizer.param_groups[0]["lr"]
     assert lr == pytest.approx(whole.optimizer.param_groups[0]["lr"])
     assert metrics["schedule/learning_rate"] == pytest.approx(lr)
+    # The checkpoint holds the environments mid-episode (episodes are 40 steps, an iteration 32),
+    # so the resumed run collects the same data and ends with the same weights, to the bit.
+    for name, module in whole.modules().items():
+        for (k, a), (_, b) in zip(
+            module.state_dict().items(), resumed.modules()[name].state_dict().items(), strict=True
+        ):
+            assert torch.equal(a, b), f"{name}.{k}"
+
+
+def test_a_checkpoint_without_environment_state_still_resumes(tmp_path):
+    """Checkpoints written before the environments' state was saved resume with fresh episodes."""
+    import json
+
+    first = tiny_trainer(seed=4)
+    first.fit(256, checkpoint_dir=tmp_path / "c", checkpoint_interval=1, progress=False)
+    (latest,) = sorted((tmp_path / "c").iterdir())[-1:]
+    manifest_path = next(latest.rglob("manifest.json"))
+    manifest = json.loads(manifest_path.read_text())
+    del manifest["components"]["env_state"]
+    manifest_path.write_text(json.dumps(manifest))
+    resumed = tiny_trainer(seed=4)
+    resumed.fit(256 * 2, checkpoint_dir=tmp_path / "c", resume=tmp_path / "c", progress=False)
+    assert resumed.counters["iterations"] == 2
 
 
 def test_nan_stops_the_run_naming_the_term_and_keeps_the_last_good_checkpoint(tmp_path):

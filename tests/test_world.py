@@ -197,6 +197,47 @@ def test_same_seed_gives_identical_trajectories():
     assert not np.array_equal(_trajectory(11), _trajectory(12))
 
 
+def _run(world, actions):
+    """Step `world` through `actions`, resetting ended episodes; everything observable, per step."""
+    out = []
+    for a in actions:
+        r = world.step(a)
+        ended = r.terminated | r.truncated
+        obs = np.concatenate([v.reshape(len(a), -1) for v in r.observation.values()], axis=-1)
+        out.append(np.concatenate([world.pos.ravel(), r.reward.ravel(), r.group_reward.ravel(), obs.ravel()]))
+        if ended.any():
+            world.reset(ended)
+    return np.stack(out)
+
+
+def test_a_restored_state_continues_the_episodes_exactly():
+    # Random spawns, 4 s episodes (resets draw from the saved generator), inducement events and the
+    # geodesic progress reward running across the save.
+    config = SimConfig.default(
+        spawn="random", episode_length=4.0, rewards={"goal_progress_per_metre": 0.1, "progress_distance": "geodesic"}
+    )
+    rng = np.random.default_rng(0)
+    actions = np.stack([rng.integers(0, n, size=(70, 6, 5)) for n in (5, 3, 2)], -1)
+    world = World("s2_1", config, num_envs=6, seed=3)
+    _run(world, actions[:25])
+    state = world.state_dict()
+    expected = _run(world, actions[25:])
+    assert world.inducer_events.sum() + world.reminders_used.sum() > 0
+    other = World("s2_1", config, num_envs=6, seed=999)
+    other.load_state_dict(state)
+    np.testing.assert_array_equal(_run(other, actions[25:]), expected)
+    # The state is a copy: stepping the world it came from does not change it.
+    again = World("s2_1", config, num_envs=6, seed=5)
+    again.load_state_dict(state)
+    np.testing.assert_array_equal(_run(again, actions[25:]), expected)
+
+
+def test_a_state_from_another_setup_is_refused_naming_the_array():
+    state = World("s1", num_envs=4).state_dict()
+    with pytest.raises(ValueError, match=r"'alive' has shape \(4, 5\), this world's is \(3, 5\) \(num_envs=3"):
+        World("s1", num_envs=3).load_state_dict(state)
+
+
 @pytest.mark.parametrize("name", ["s1", "s2_1", "s2_2", "s3"])
 def test_random_spawns_never_overlap_and_respect_goal_distance(name):
     config = SimConfig.default(spawn="random")

@@ -84,6 +84,7 @@ class InduceNavEnv(EnvBase):
         self.n_agents = self.world.n_agents
         self._action_mask = self._make_action_mask()
         self._last: TensorDictBase | None = None
+        self._continue_on_reset = False  # set by `load_world_state`
         self._make_specs()
 
     # ------------------------------------------------------------------ specs
@@ -175,13 +176,34 @@ class InduceNavEnv(EnvBase):
             device=dev,
         )
 
+    # ------------------------------------------------------------------ checkpointing
+    def world_state(self) -> dict[str, Any]:
+        """The simulator's running state (every environment mid-episode, the spawn generator), as tensors
+        so that a checkpoint holding it loads with `torch.load(weights_only=True)`."""
+        state = self.world.state_dict()
+        return {"arrays": {k: torch.from_numpy(v) for k, v in state["arrays"].items()}, "rng": state["rng"]}
+
+    def load_world_state(self, state: Mapping[str, Any]) -> None:
+        """Restore `world_state()`. The next full `reset()` continues the restored episodes instead of
+        starting new ones: TorchRL's collector begins with `env.reset()`, so this is how a resumed run
+        picks up its environments where the checkpoint left them."""
+        arrays = {k: v.numpy() if isinstance(v, torch.Tensor) else v for k, v in state["arrays"].items()}
+        self.world.load_state_dict({"arrays": arrays, "rng": state["rng"]})
+        self._continue_on_reset = True
+
     # ------------------------------------------------------------------ TorchRL API
     def _set_seed(self, seed: int | None) -> None:
         self.world.seed(seed)
 
     def _reset(self, tensordict: TensorDictBase | None = None, **kwargs: Any) -> TensorDictBase:
+        partial = tensordict is not None and "_reset" in tensordict.keys()
+        if self._continue_on_reset:
+            self._continue_on_reset = False
+            if not partial:
+                self._last = self._output(self.world.observe(), None, None)
+                return self._last
         mask = None
-        if tensordict is not None and "_reset" in tensordict.keys():
+        if partial:
             mask = tensordict.get("_reset").reshape(self.batch_size).cpu().numpy()
             if not mask.any() and self._last is not None:
                 # Only per-agent dones (crashed agents) asked for this reset: TorchRL keeps the

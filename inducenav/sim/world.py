@@ -99,6 +99,7 @@ class World:
         self.cooldown_steps = int(round(ind.cooldown / c.dt))
 
     def _allocate(self) -> None:
+        before = set(vars(self))
         B, N = self.num_envs, self.n_agents
         self.pos = np.zeros((B, N, 2))
         self.heading = np.zeros((B, N))
@@ -131,10 +132,34 @@ class World:
         self.goal_waypoint_distance = np.zeros((B, N, n_waypoints))
         self.episode_return = np.zeros((B, N))
         self.group_return = np.zeros(B)
+        # Everything allocated here changes as episodes run: `state_dict` saves exactly these arrays.
+        self._state_names = tuple(sorted(set(vars(self)) - before))
 
     def seed(self, seed: int | None) -> None:
         """Reseed the spawn generator (the only randomness in the world)."""
         self.rng = np.random.default_rng(seed)
+
+    def state_dict(self) -> dict[str, Any]:
+        """Copies of every array that changes as episodes run (poses, events, statistics) and the spawn
+        generator's state: restoring them continues the running episodes exactly, which is how a resumed
+        training run collects the same data as one that was never stopped."""
+        arrays = {name: getattr(self, name).copy() for name in self._state_names}
+        return {"arrays": arrays, "rng": self.rng.bit_generator.state}
+
+    def load_state_dict(self, state: dict[str, Any]) -> None:
+        """Restore what `state_dict` saved; the world must have the same scenario shape and `num_envs`."""
+        arrays = state["arrays"]
+        if set(arrays) != set(self._state_names):
+            raise ValueError(f"world state has arrays {sorted(arrays)}, this world needs {sorted(self._state_names)}")
+        for name in self._state_names:
+            current, saved = getattr(self, name), np.asarray(arrays[name])
+            if saved.shape != current.shape:
+                raise ValueError(
+                    f"world state array {name!r} has shape {saved.shape}, this world's is {current.shape} "
+                    f"(num_envs={self.num_envs}, n_agents={self.n_agents}): saved from another setup"
+                )
+            setattr(self, name, saved.astype(current.dtype, copy=True))
+        self.rng.bit_generator.state = state["rng"]
 
     # ------------------------------------------------------------------ reset
     def reset(self, mask: np.ndarray | None = None) -> dict[str, np.ndarray]:

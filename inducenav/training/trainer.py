@@ -41,6 +41,32 @@ from inducenav.training.config import AlgoConfig, CuriosityConfig, ModelConfig
 LR_FLOOR, EPSILON_FLOOR, BETA_FLOOR = 1e-10, 0.1, 1e-5
 
 
+class EnvironmentState:
+    """Checkpoint component for the training environments' running state (`InduceNavEnv.world_state`).
+
+    Why: a checkpoint is taken between iterations, with every environment somewhere mid-episode;
+    saving the simulator's state (and its spawn generator) lets a resumed run collect exactly the
+    data an uninterrupted one would. On restore the state waits here until `fit` builds its env.
+    """
+
+    def __init__(self) -> None:
+        self.env: InduceNavEnv | None = None
+        self.restored: dict[str, Any] | None = None
+
+    def state_dict(self) -> dict[str, Any]:
+        return self.env.world_state() if self.env is not None else {}
+
+    def load_state_dict(self, state: dict[str, Any]) -> None:
+        self.restored = state or None
+
+    def attach(self, env: InduceNavEnv) -> None:
+        """Hand a restored state (if any) to `env`, whose next reset then continues those episodes."""
+        if self.restored is not None:
+            env.load_world_state(self.restored)
+            self.restored = None
+        self.env = env
+
+
 class TrainingDivergedError(RuntimeError):
     """A loss or a gradient became NaN or infinite; the run stops, its last checkpoint stays."""
 
@@ -221,17 +247,22 @@ class POCATrainer:
         """
         algo = self.algo
         stage_state = {"frames": 0, "episodes": 0, "iterations": 0}
+        env_state = EnvironmentState()
         runner = RunCheckpointer(
-            self.checkpoint({"stage_state": stage_state}),
+            self.checkpoint({"stage_state": stage_state, "env_state": env_state}),
             directory=checkpoint_dir,
             interval=checkpoint_interval,
             resume_path=resume,
+            optional=("env_state",),  # checkpoints written before it existed resume with reseeded envs
         )
         runner.restore()
         episodes_done = max_episodes is not None and stage_state["episodes"] >= max_episodes
         if stage_state["frames"] >= total_frames or episodes_done:
             return {}
+        # A resumed run continues its saved episodes; an old checkpoint without them gets fresh ones
+        # from a seed that differs per iteration (so no spawn sequence repeats).
         env = self.make_env(env_config, seed=self.seed + stage_state["iterations"])
+        env_state.attach(env)
         collector = Collector(
             env,
             self.policy,
