@@ -46,6 +46,29 @@ def test_around_a_wall_end_hand_computed():
     assert true_geodesic < expected < true_geodesic + 2 * CLEARANCE
 
 
+def test_a_line_touching_a_wall_end_is_blocked_and_one_just_past_it_is_not():
+    # (-1, -1.6) -> (1, 0.4) passes exactly through the wall's end (0, -0.6): touching blocks, so
+    # the way goes round the waypoint up-left of the end; 1e-6 higher the line clears the end.
+    d = geodesic_to(LOWER_WALL, (1.0, 0.4))
+    up_left = np.array([-C, -0.6 + C])
+    around = np.hypot(*(up_left - (-1.0, -1.6))) + np.hypot(*((1.0, 0.4) - up_left))
+    assert d((-1.0, -1.6)) == pytest.approx(around, abs=1e-12)
+    assert d((-1.0, -1.6 + 2e-6)) == pytest.approx(np.hypot(2.0, 2.0 - 2e-6), abs=1e-12)
+    assert 2 * np.sqrt(2.0) < around < 2 * np.sqrt(2.0) + 0.2  # the jump where the line of sight opens
+
+
+def test_a_line_through_the_joint_of_two_walls_is_blocked():
+    # An L: S3's lower wall and a wall from its end to (3, -0.6). (-1, 0.4) -> (1, -1.6) passes
+    # exactly through the joint (0, -0.6); were touching not blocking, it would slip through the
+    # L into the pocket. The way round is over the L's free end (3, -0.6): its two right-hand
+    # waypoints (the lines to the others cross a wall).
+    walls = np.array([[0.0, -7.5, 0.0, -0.6], [0.0, -0.6, 3.0, -0.6]])
+    d = geodesic_to(walls, (1.0, -1.6))
+    w1, w2 = np.array([3.0 + C, -0.6 + C]), np.array([3.0 + C, -0.6 - C])
+    expected = np.hypot(*(w1 - (-1.0, 0.4))) + 2 * C + np.hypot(*(w2 - (1.0, -1.6)))
+    assert d((-1.0, 0.4)) == pytest.approx(expected, abs=1e-12)
+
+
 def test_s2_1_the_way_round_the_lower_block_is_through_the_corridor():
     # (-4, -3) to (4, -3): the lower block's walls are in the way; over its top-left corner,
     # along the corridor, down past its top-right corner (shorter than around its bottom).
@@ -101,3 +124,38 @@ def test_without_interior_walls_geodesic_rewards_are_the_straight_line_ones_exac
         return np.stack(out)
 
     np.testing.assert_array_equal(rewards("geodesic"), rewards("euclidean"))
+
+
+def _blocked_with_tolerance(walls, start, end, eps):
+    """`GeodesicDistance._blocked` with lines within `eps` (fractions along line and wall) of a wall counted."""
+    origin, ray = np.broadcast_arrays(start, end - start)
+    seg = walls.reshape(walls.shape[:1] + (1,) * origin[..., 0].ndim + (4,))
+    ex, ey = seg[..., 2] - seg[..., 0], seg[..., 3] - seg[..., 1]
+    wx, wy = seg[..., 0] - origin[..., 0], seg[..., 1] - origin[..., 1]
+    with np.errstate(all="ignore"):
+        inv = 1.0 / (ray[..., 0] * ey - ray[..., 1] * ex)
+        t, u = (wx * ey - wy * ex) * inv, (wx * ray[..., 1] - wy * ray[..., 0]) * inv
+        return ((t >= -eps) & (t <= 1 + eps) & (u >= -eps) & (u <= 1 + eps)).any(0)
+
+
+@pytest.mark.parametrize("name", ["s2_1", "s2_2", "s3"])
+@pytest.mark.parametrize("grid", [None, 0.1])
+def test_round_off_decides_no_line_of_sight_in_the_packaged_layouts(name, grid, monkeypatch):
+    # Waypoints stand symmetrically round wall ends, and positions on a 0.1 m grid see some ends at
+    # 45 degrees: such lines touch an end exactly, where a float test could go either way (without
+    # TOUCH_TOLERANCE it did, in 4-9 of these distances per layout). The distances must not depend
+    # on the tolerance over four orders of magnitude.
+    config = SimConfig.default(
+        spawn="random", rewards={"goal_progress_per_metre": 0.1, "progress_distance": "geodesic"}
+    )
+    world = World(name, config, num_envs=1024, seed=0)
+    pos, goal = (world.pos, world.goal) if grid is None else (np.round(world.pos, 1), np.round(world.goal, 1))
+    exact = world.geodesic
+    expected = exact.distance(pos, goal, exact.goal_table(goal))
+    for eps in (1e-11, 1e-7):
+        monkeypatch.setattr(
+            GeodesicDistance, "_blocked", lambda self, a, b, eps=eps: _blocked_with_tolerance(self.walls, a, b, eps)
+        )
+        other = GeodesicDistance(exact.walls, world.scenario.room, config.rewards.geodesic_clearance)
+        np.testing.assert_array_equal(other.waypoint_distance, exact.waypoint_distance)
+        np.testing.assert_array_equal(other.distance(pos, goal, other.goal_table(goal)), expected)

@@ -89,13 +89,17 @@ def boxes_overlap_boxes(center: np.ndarray, heading: np.ndarray, half_extents: t
     return overlap
 
 
-def ray_segment_fraction(origin: np.ndarray, ray: np.ndarray, segments: np.ndarray) -> np.ndarray:
+def ray_segment_fraction(
+    origin: np.ndarray, ray: np.ndarray, segments: np.ndarray, tolerance: float = 0.0
+) -> np.ndarray:
     """Hit fraction along rays `origin + t * ray` (t in [0, 1]) against segments `[S, 4]`.
 
     `origin` and `ray` broadcast to `[..., 2]`; returns `[S, ...]` (segments first, so a min
     over them is a fast outer reduction) with `inf` where a ray misses. Parallel (collinear)
     segments count as misses: a segment seen edge-on has no width. Give `origin` a singleton
-    ray axis (`[B, N, 1, 2]`) so the per-origin terms are computed once.
+    ray axis (`[B, N, 1, 2]`) so the per-origin terms are computed once. With `tolerance` > 0,
+    near-hits within that fraction of either end of the ray or the segment count too (so an exact
+    touch is a hit whatever the round-off; t may then be slightly outside [0, 1]).
     """
     extra = (1,) * (np.broadcast(origin[..., 0], ray[..., 0]).ndim)
     seg = segments.reshape(segments.shape[:1] + extra + (4,))
@@ -106,7 +110,8 @@ def ray_segment_fraction(origin: np.ndarray, ray: np.ndarray, segments: np.ndarr
         inv = 1.0 / (dx * ey - dy * ex)  # +-inf for parallel rays: t, u become inf/nan -> miss
         t = (wx * ey - wy * ex) * inv
         u = (wx * dy - wy * dx) * inv
-        hit = (t >= 0.0) & (t <= 1.0) & (u >= 0.0) & (u <= 1.0)
+        lo, hi = -tolerance, 1.0 + tolerance
+        hit = (t >= lo) & (t <= hi) & (u >= lo) & (u <= hi)
     return np.where(hit, t, np.inf)
 
 

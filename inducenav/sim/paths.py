@@ -18,6 +18,11 @@ import numpy as np
 
 from inducenav.sim import geometry
 
+# Near-touches within this fraction of a line's or a wall's length count as touches (so block): lines
+# from round-numbered positions through a wall end at 45 degrees touch it exactly, and round-off
+# alone would otherwise decide whether they see past it.
+TOUCH_TOLERANCE = 1e-9
+
 
 class GeodesicDistance:
     """Distances to goals around the interior `walls` `[W, 4]` of a `room` (width, height).
@@ -40,9 +45,16 @@ class GeodesicDistance:
     def _blocked(self, start: np.ndarray, end: np.ndarray) -> np.ndarray:
         """Whether a wall cuts the straight line `start -> end` (both broadcast to `[..., 2]`).
 
-        The ray sensors' own test: touching a wall's end blocks, a wall seen edge-on does not.
+        The ray sensors' test, with exact touches made certain (`TOUCH_TOLERANCE`): touching a
+        wall's end blocks, a wall seen edge-on does not. Touching must block: where two walls meet
+        (S2's corridors, an L), a line through the joint would otherwise slip between them
+        (`tests/test_paths.py`); with touching allowed, about 63% of the entries of S2's waypoint
+        table change, by up to 15.6 m. Without the tolerance, round-off decided 4-9 of 3,072-5,120
+        distances from positions on a 0.1 m grid (up to 0.37 m each). Edge-on lines do not arise:
+        waypoints stand diagonally off the ends, and agents and goals cannot stand inside a wall.
         """
-        return np.isfinite(geometry.ray_segment_fraction(start, end - start, self.walls)).any(0)
+        hits = geometry.ray_segment_fraction(start, end - start, self.walls, tolerance=TOUCH_TOLERANCE)
+        return np.isfinite(hits).any(0)
 
     def goal_table(self, goal: np.ndarray) -> np.ndarray:
         """Shortest distance `[..., M]` from every waypoint to `goal` `[..., 2]` (inf if walled off)."""
