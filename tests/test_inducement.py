@@ -238,3 +238,24 @@ def test_step_aside_shaping_is_off_by_default_and_without_events():
     shaped = make_world([((0.0, 0.0, 0.0), (-6.0, 0.0)), ((1.5, 0.0, 0.0), (6.0, 6.0))], **STEP_ASIDE)
     rewards, _ = run(shaped, lambda i: ([0, 1], 0, 0), EVENT)  # nobody calls: no event, no shaping
     assert (rewards == 0).all()
+
+
+def test_step_aside_shaping_stops_on_the_step_its_inducer_crashes():
+    # The inducer (goal 6 m away) calls and drives into a wall 1 m behind it; the recipient (goal
+    # 1 m away) walks straight away, 0.14 m per step: 0.1 x 0.14 per step while the event runs,
+    # nothing from the step of the inducer's crash on (the event is dropped with it).
+    w = make_world(
+        [((0.0, 0.0, 180.0), (-6.0, 0.0)), ((1.5, 0.0, 0.0), (1.5, 1.0))],
+        walls=[(-1.0, -2.0, -1.0, 2.0)],
+        **STEP_ASIDE,
+    )
+    rewards, crash_step = [], None
+    for i in range(1, EVENT + 1):
+        r = w.step(act(w, linear=1, induce=[1 if i == 1 else 0, 0]))
+        rewards.append(r.reward[0, 1])
+        if crash_step is None and r.agent_terminated[0, 0]:
+            crash_step = i
+    # The front face (x - 0.325) meets the wall once x < -0.675: on the 5th step of 0.14 m.
+    assert crash_step == 5 and w.alive[0, 1]
+    np.testing.assert_allclose(rewards[: crash_step - 1], 0.1 * 0.14)
+    assert rewards[crash_step - 1 :] == [0.0] * (EVENT - crash_step + 1)
