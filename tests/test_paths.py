@@ -5,7 +5,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from inducenav.sim import SimConfig, World
+from inducenav.sim import SimConfig, World, geometry
 from inducenav.sim.paths import GeodesicDistance
 from inducenav.sim.scenario import load_scenario
 from tests.conftest import act, make_world
@@ -127,15 +127,8 @@ def test_without_interior_walls_geodesic_rewards_are_the_straight_line_ones_exac
 
 
 def _blocked_with_tolerance(walls, start, end, eps):
-    """`GeodesicDistance._blocked` with lines within `eps` (fractions along line and wall) of a wall counted."""
-    origin, ray = np.broadcast_arrays(start, end - start)
-    seg = walls.reshape(walls.shape[:1] + (1,) * origin[..., 0].ndim + (4,))
-    ex, ey = seg[..., 2] - seg[..., 0], seg[..., 3] - seg[..., 1]
-    wx, wy = seg[..., 0] - origin[..., 0], seg[..., 1] - origin[..., 1]
-    with np.errstate(all="ignore"):
-        inv = 1.0 / (ray[..., 0] * ey - ray[..., 1] * ex)
-        t, u = (wx * ey - wy * ex) * inv, (wx * ray[..., 1] - wy * ray[..., 0]) * inv
-        return ((t >= -eps) & (t <= 1 + eps) & (u >= -eps) & (u <= 1 + eps)).any(0)
+    """`GeodesicDistance._blocked` with another touch tolerance."""
+    return np.isfinite(geometry.ray_segment_fraction(start, end - start, walls, tolerance=eps)).any(0)
 
 
 @pytest.mark.parametrize("name", ["s2_1", "s2_2", "s3"])
