@@ -16,6 +16,7 @@ seed: 0                     # drives NumPy, torch and the environment
 device: cpu                 # cpu | cuda | cuda:N (the simulator stays in NumPy)
 progress: true              # the progress bar
 resume: null                # a run folder to continue: resume=runs/s3_inducement/2026-...
+init_from: null             # start from another run's trained weights: a run folder (its last stage) or a checkpoint directory
 
 protocol:
   stage1_spawn: random      # stage 1 trains on random spawns ([P]); the ideal experiment: set

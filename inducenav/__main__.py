@@ -19,9 +19,12 @@ CONF_DIR = str(Path(__file__).resolve().parents[1] / "conf")
 
 @hydra.main(config_path=CONF_DIR, config_name="config", version_base="1.3")
 def main(cfg: DictConfig) -> float:
-    from inducenav.experiment import run_experiment
+    from inducenav.experiment import check_resume_overrides, run_experiment
 
-    return run_experiment(cfg, HydraConfig.get().runtime.output_dir)
+    hydra_config = HydraConfig.get()
+    if cfg.resume:
+        check_resume_overrides(list(hydra_config.overrides.task))
+    return run_experiment(cfg, hydra_config.runtime.output_dir)
 
 
 if __name__ == "__main__":

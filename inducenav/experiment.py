@@ -130,6 +130,36 @@ def _write_json(path: Path, data: dict) -> None:
     path.write_text(json.dumps(data, indent=2, default=float))
 
 
+#: The only command-line keys that may accompany `resume=`: the rest of a resumed run's config is the one
+#: saved in its folder.
+RESUME_KEYS = ("resume", "progress")
+
+
+def check_resume_overrides(overrides: list[str]) -> None:
+    """Refuse overrides that `resume=` would silently ignore (a resumed run keeps its saved config)."""
+    ignored = [o for o in overrides if o.split("=", 1)[0].lstrip("+~") not in RESUME_KEYS]
+    if ignored:
+        raise ConfigError(
+            f"resume= continues a run with the config saved in its folder, so {ignored} would be ignored; "
+            f"only {', '.join(RESUME_KEYS)} may go with it. To change the config, start a new run."
+        )
+
+
+def initial_checkpoints(path: str | Path) -> Path:
+    """The checkpoints `init_from=path` starts from: a run folder's last trained stage (stage2, else
+    stage1), or a checkpoint directory itself."""
+    path = Path(path)
+    for candidate in (path / "stage2" / "checkpoints", path / "stage1" / "checkpoints", path):
+        if _has_checkpoint(candidate):
+            return candidate
+    if (path / "manifest.json").exists():
+        return path
+    raise ConfigError(
+        f"init_from={str(path)!r}: no checkpoints there; expected a run folder (with stage1/ or stage2/ "
+        "checkpoints) or a checkpoint directory"
+    )
+
+
 def run_experiment(cfg: DictConfig, run_dir: str | Path) -> float:
     """Run (or resume) the protocol; returns the test success rate (the sweepers' objective)."""
     run_dir = Path(run_dir)
@@ -152,7 +182,8 @@ def run_experiment(cfg: DictConfig, run_dir: str | Path) -> float:
         # Episodes end at the time limit or earlier: budget the frames of full-length episodes.
         frames = budget.stage2_episodes * set_spawn.max_steps
         stages.append(("stage2", set_spawn, frames, budget.stage2_episodes))
-    last_checkpoints: Path | None = None
+    # init_from: the first stage starts from another run's weights, normalisers, optimiser and counters.
+    last_checkpoints = initial_checkpoints(cfg.init_from) if cfg.get("init_from") else None
     try:
         for stage, stage_env, frames, episodes in stages:
             stage_dir = run_dir / stage

@@ -102,3 +102,46 @@ def test_bad_override_on_the_command_line_fails_before_training(tmp_path):
     assert out.returncode != 0
     assert "algo.minibatch_size=100000" in out.stderr
     assert not (tmp_path / "run" / "stage1").exists()
+
+
+def test_resume_refuses_overrides_it_would_ignore(tmp_path):
+    from inducenav.experiment import check_resume_overrides
+    from inducenav.sim import ConfigError
+
+    check_resume_overrides(["resume=runs/x", "progress=false"])
+    with pytest.raises(ConfigError, match=r"\['budget.stage2_episodes=900', '\+seed=3'\] would be ignored"):
+        check_resume_overrides(["resume=runs/x", "budget.stage2_episodes=900", "+seed=3"])
+    out = subprocess.run(
+        [sys.executable, "-m", "inducenav", f"resume={tmp_path}", "seed=3", f"hydra.run.dir={tmp_path / 'run'}"],
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
+    assert out.returncode != 0 and "['seed=3'] would be ignored" in out.stderr
+
+
+def test_init_from_starts_the_first_stage_from_another_runs_weights(smoke_run, tmp_path):
+    from inducenav.config import to_objects
+    from inducenav.experiment import initial_checkpoints
+    from inducenav.sim import ConfigError
+
+    run_dir, _ = smoke_run
+    assert initial_checkpoints(run_dir) == run_dir / "stage2" / "checkpoints"  # the last trained stage
+    assert initial_checkpoints(run_dir / "stage1" / "checkpoints") == run_dir / "stage1" / "checkpoints"
+    with pytest.raises(ConfigError, match=r"init_from='.*nowhere': no checkpoints there"):
+        to_objects(composed("+experiment=s3_inducement", f"init_from={tmp_path / 'nowhere'}"))
+    source = json.loads((run_dir / "stage2" / "result.json").read_text())["counters"]
+    run_experiment(
+        composed(
+            "+experiment=s3_inducement",
+            "seed=5",
+            f"init_from={run_dir}",
+            "protocol.stage2=false",
+            "protocol.test=false",
+        ),
+        tmp_path / "continued",
+    )
+    stage1 = json.loads((tmp_path / "continued" / "stage1" / "result.json").read_text())["counters"]
+    # Counters, optimiser and weights carry over: 512 more env-steps on top of the source run's.
+    assert stage1["frames"] == source["frames"] + 512
+    assert stage1["updates"] > source["updates"]
