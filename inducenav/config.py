@@ -148,9 +148,5 @@ def validate(cfg, env, algo, model, curiosity, budget, protocol) -> None:
         raise ConfigError(f"budget.stage2_episodes={budget.stage2_episodes!r} must be >= 0")
     if cfg.device not in ("cpu", "cuda") and not str(cfg.device).startswith("cuda:"):
         raise ConfigError(f"device={cfg.device!r} is not allowed: cpu, cuda or cuda:N")
-    if cfg.get("init_from") is not None:
-        from inducenav.experiment import initial_checkpoints
-
-        initial_checkpoints(cfg.init_from)  # raises ConfigError naming the path and what was expected
     if cfg.logger.wandb is not None and cfg.logger.wandb.mode not in ("offline", "online", "disabled"):
         raise ConfigError(f"logger.wandb.mode={cfg.logger.wandb.mode!r} is not allowed: offline, online or disabled")

@@ -169,6 +169,12 @@ def run_experiment(cfg: DictConfig, run_dir: str | Path) -> float:
         cfg = load_run_config(run_dir)
         cfg.progress = progress
     trainer, objs = build_trainer(cfg)  # every check runs here, before anything is written
+    # init_from: the first stage starts from another run's weights, normalisers, optimiser and counters
+    # (checked only while that stage has not begun: a resumed run no longer needs its source).
+    first_stage_begun = (
+        _has_checkpoint(run_dir / "stage1" / "checkpoints") or (run_dir / "stage1" / RESULT_FILE).exists()
+    )
+    init = initial_checkpoints(cfg.init_from) if cfg.get("init_from") and not first_stage_begun else None
     seed_everything(cfg.seed)
     run_dir.mkdir(parents=True, exist_ok=True)
     if not (run_dir / "config.yaml").exists():
@@ -182,8 +188,7 @@ def run_experiment(cfg: DictConfig, run_dir: str | Path) -> float:
         # Episodes end at the time limit or earlier: budget the frames of full-length episodes.
         frames = budget.stage2_episodes * set_spawn.max_steps
         stages.append(("stage2", set_spawn, frames, budget.stage2_episodes))
-    # init_from: the first stage starts from another run's weights, normalisers, optimiser and counters.
-    last_checkpoints = initial_checkpoints(cfg.init_from) if cfg.get("init_from") else None
+    last_checkpoints = init
     try:
         for stage, stage_env, frames, episodes in stages:
             stage_dir = run_dir / stage

@@ -121,7 +121,6 @@ def test_resume_refuses_overrides_it_would_ignore(tmp_path):
 
 
 def test_init_from_starts_the_first_stage_from_another_runs_weights(smoke_run, tmp_path):
-    from inducenav.config import to_objects
     from inducenav.experiment import initial_checkpoints
     from inducenav.sim import ConfigError
 
@@ -129,7 +128,8 @@ def test_init_from_starts_the_first_stage_from_another_runs_weights(smoke_run, t
     assert initial_checkpoints(run_dir) == run_dir / "stage2" / "checkpoints"  # the last trained stage
     assert initial_checkpoints(run_dir / "stage1" / "checkpoints") == run_dir / "stage1" / "checkpoints"
     with pytest.raises(ConfigError, match=r"init_from='.*nowhere': no checkpoints there"):
-        to_objects(composed("+experiment=s3_inducement", f"init_from={tmp_path / 'nowhere'}"))
+        run_experiment(composed("+experiment=s3_inducement", f"init_from={tmp_path / 'nowhere'}"), tmp_path / "bad")
+    assert not (tmp_path / "bad").exists()  # refused before anything is written
     source = json.loads((run_dir / "stage2" / "result.json").read_text())["counters"]
     run_experiment(
         composed(
