@@ -167,6 +167,7 @@ def test_a_loaded_world_state_is_continued_by_the_next_reset():
     # Crashes and reminders happen in 60 random steps of S3: the restored episodes keep them.
     env = InduceNavEnv("s3", num_envs=4, spawn="random", seed=1)
     td = env.rollout(60, fixed_policy(random_actions(60, 4, 3)), break_when_any_done=False)
+    assert (~env.world.alive).any() and env.world.reminders_used.sum() > 0  # the restore has both to keep
     state = env.world_state()
     assert isinstance(state["arrays"]["pos"], torch.Tensor)
     fresh = InduceNavEnv("s3", num_envs=4, spawn="random", seed=2)
