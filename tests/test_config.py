@@ -80,6 +80,13 @@ def test_only_the_cpu_budget_adds_the_progress_reward_and_the_command_line_wins(
     assert to_objects(cfg)["env"].rewards.goal_progress_per_metre == 0.0
 
 
+def test_the_finetune_budget_is_the_cpu_budget_with_a_long_set_spawn_stage():
+    cpu, finetune = composed("budget=cpu"), composed("budget=cpu_finetune")
+    assert finetune.budget.stage2_episodes == 1792 and cpu.budget.stage2_episodes == 128
+    finetune.budget.stage2_episodes = cpu.budget.stage2_episodes
+    assert OmegaConf.to_container(finetune) == OmegaConf.to_container(cpu)
+
+
 def test_loggers_compose_several_at_once_or_none():
     cfg = composed("logger=[csv,tensorboard,wandb]")
     assert cfg.logger.csv is not None and cfg.logger.tensorboard is not None and cfg.logger.wandb.mode == "offline"
