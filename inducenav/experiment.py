@@ -178,6 +178,8 @@ def run_experiment(cfg: DictConfig, run_dir: str | Path) -> float:
     seed_everything(cfg.seed)
     run_dir.mkdir(parents=True, exist_ok=True)
     if not (run_dir / "config.yaml").exists():
+        if cfg.get("init_from"):  # saved absolute: a resume from another directory finds the same source
+            cfg.init_from = str(Path(cfg.init_from).resolve())
         OmegaConf.save(cfg, run_dir / "config.yaml", resolve=True)
         _write_json(run_dir / "meta.json", run_metadata() | {"precision": trainer.precision})
     trainer.loggers = make_loggers(cfg, run_dir)

@@ -7,6 +7,7 @@ from pathlib import Path
 
 import pytest
 from hydra import compose, initialize_config_dir
+from omegaconf import OmegaConf
 
 import inducenav.config  # noqa: F401
 from inducenav.experiment import load_policy, run_experiment
@@ -120,7 +121,7 @@ def test_resume_refuses_overrides_it_would_ignore(tmp_path):
     assert out.returncode != 0 and "['seed=3'] would be ignored" in out.stderr
 
 
-def test_init_from_starts_the_first_stage_from_another_runs_weights(smoke_run, tmp_path):
+def test_init_from_starts_the_first_stage_from_another_runs_weights(smoke_run, tmp_path, monkeypatch):
     from inducenav.experiment import initial_checkpoints
     from inducenav.sim import ConfigError
 
@@ -131,11 +132,12 @@ def test_init_from_starts_the_first_stage_from_another_runs_weights(smoke_run, t
         run_experiment(composed("+experiment=s3_inducement", f"init_from={tmp_path / 'nowhere'}"), tmp_path / "bad")
     assert not (tmp_path / "bad").exists()  # refused before anything is written
     source = json.loads((run_dir / "stage2" / "result.json").read_text())["counters"]
+    monkeypatch.chdir(run_dir.parent)  # a relative source, resolved from here
     run_experiment(
         composed(
             "+experiment=s3_inducement",
             "seed=5",
-            f"init_from={run_dir}",
+            f"init_from={run_dir.name}",
             "protocol.stage2=false",
             "protocol.test=false",
         ),
@@ -145,3 +147,6 @@ def test_init_from_starts_the_first_stage_from_another_runs_weights(smoke_run, t
     # Counters, optimiser and weights carry over: 512 more env-steps on top of the source run's.
     assert stage1["frames"] == source["frames"] + 512
     assert stage1["updates"] > source["updates"]
+    # The saved config names the source absolutely, so a resume from another directory finds it.
+    saved = OmegaConf.load(tmp_path / "continued" / "config.yaml")
+    assert saved.init_from == str(run_dir.resolve())
