@@ -243,3 +243,60 @@ def test_the_cli_evaluates_a_run_into_its_test_folder(tmp_path, monkeypatch, cap
     assert "success rate" in capsys.readouterr().out
     assert main([str(tmp_path), f"out={tmp_path / 'elsewhere'}", "episodes=2", "gif=false"]) == 0
     assert (tmp_path / "elsewhere" / "episodes.csv").is_file()
+
+
+def stepping_aside_blockers(env):
+    """S3's blockers as the paper's learn them: back away from each other for the 2 s after the
+    target calls, walk back to their goals once it is past."""
+    w = env.world
+
+    def policy(td):
+        action = torch.zeros(w.num_envs, w.n_agents, 3, dtype=torch.int64)
+        called = w.reminders_used[:, 0] > 0
+        aside = called & (w.steps_since_reminder[:, 0] < 20)
+        off_goal = np.linalg.norm(w.goal[:, 1:] - w.pos[:, 1:], axis=-1) > 0.1
+        back = called[:, None] & ~aside[:, None] & (w.pos[:, 0, 0] > 2.0)[:, None] & off_goal
+        action[:, 1:, 0] = torch.from_numpy(np.where(aside[:, None], 2, np.where(back, 1, 0)))
+        return td.set(("agents", "action"), action)
+
+    return policy
+
+
+def test_the_scripted_target_gets_through_s3_when_the_blockers_step_aside():
+    from inducenav.envs.torchrl_env import InduceNavEnv
+    from inducenav.evaluation.scripted import InducingTarget
+
+    config = SimConfig.default()
+    env = InduceNavEnv("s3", config, num_envs=3)
+    target = InducingTarget(env, stepping_aside_blockers(env), call_distance=6.3, wait=0.5)
+    log = run_episodes(target, "s3", config, 3, env=env)
+    assert [r["success"] for r in log.records] == [True] * 3
+    # the path of tests/test_scenario.py's scripted solution: call at x = -1.22, converge at 7.3 s
+    assert all(r["convergence_time"] == pytest.approx(7.3) for r in log.records)
+    assert all(r["inducer_successes_0"] == 1 and not r["crashed_0"] for r in log.records)
+
+
+def test_the_scripted_target_cannot_pass_s3s_blockers_when_they_stay():
+    from inducenav.envs.torchrl_env import InduceNavEnv
+    from inducenav.evaluation.scripted import InducingTarget
+
+    config = SimConfig.default()
+    env = InduceNavEnv("s3", config, num_envs=2)
+    log = run_episodes(InducingTarget(env), "s3", config, 2, env=env)
+    for r in log.records:
+        assert not r["success"] and r["crashed_0"] and r["voice_reminders_0"] == 1
+        assert r["inducer_successes_0"] == 0  # it came no closer to its goal before it crashed
+
+
+def test_the_scripted_target_rejects_bad_settings():
+    from inducenav.envs.torchrl_env import InduceNavEnv
+    from inducenav.evaluation.scripted import InducingTarget
+
+    env = InduceNavEnv("s3", SimConfig.default(), num_envs=1)
+    with pytest.raises(ValueError, match="call_distance=0"):
+        InducingTarget(env, call_distance=0)
+    with pytest.raises(ValueError, match="wait=-1"):
+        InducingTarget(env, wait=-1)
+    with pytest.raises(ValueError, match="more than episodes=1"):
+        two = InduceNavEnv("s3", SimConfig.default(), num_envs=2)
+        run_episodes(InducingTarget(two), "s3", SimConfig.default(), 1, env=two)

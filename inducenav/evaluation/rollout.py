@@ -102,6 +102,7 @@ def run_episodes(
     seed: int = 0,
     trajectories: int = 20,
     threads: int | None = 1,
+    env: InduceNavEnv | None = None,
 ) -> EpisodeLog:
     """Run `policy` for exactly `episodes` episodes of `scenario` and collect their statistics.
 
@@ -111,6 +112,9 @@ def run_episodes(
     `seed` seeds the spawn generator and torch's CPU generator for the sampling (inside
     `torch.random.fork_rng`, so the caller's random state is left as it was). `threads` torch
     threads are used meanwhile (see `torch_threads`; None leaves torch's setting).
+    `env`: step this environment (built by the caller from `scenario` and `env_config`, with
+    `num_envs` environments) instead of a new one, for a policy that reads its world, such as
+    `inducenav.evaluation.scripted.InducingTarget`; its spawn generator is reseeded with `seed`.
     The first `trajectories` episodes in (episode of the environment, environment) order also
     keep their per-step positions, alive flags and inducement events.
     """
@@ -118,11 +122,18 @@ def run_episodes(
 
     if episodes < 1:
         raise ValueError(f"episodes={episodes!r} must be >= 1")
+    if env is not None:
+        num_envs = int(env.batch_size[0])
+        if num_envs > episodes:
+            raise ValueError(f"env has {num_envs} environments, more than episodes={episodes!r}")
     num_envs = min(episodes, num_envs or DEFAULT_NUM_ENVS)
     if num_envs < 1:
         raise ValueError(f"num_envs={num_envs!r} must be >= 1")
     start = time.perf_counter()
-    env = InduceNavEnv(scenario, env_config, num_envs=num_envs, seed=seed)
+    if env is None:
+        env = InduceNavEnv(scenario, env_config, num_envs=num_envs, seed=seed)
+    else:
+        env.world.seed(seed)
     world = env.world
     N = env.n_agents
     quota = _quota(episodes, num_envs)
