@@ -1,7 +1,7 @@
 """Do a trained S3 run's blockers open the door? Its learned blockers with a scripted target.
 
     python benchmarks/s3_scripted_target.py RUN [RUN ...] [--episodes 200] [--waits 0 0.5 1]
-        [--call-distance 6.3] [--out results/diagnostics/scripted_target.json]
+        [--call-distance 6.3] [--collision remove] [--out results/diagnostics/scripted_target.json]
 
 For each run folder (or checkpoint), runs S3's set spawn first with the learned policy for every
 agent, then with `inducenav.evaluation.scripted.InducingTarget` as the target (walk straight at
@@ -53,12 +53,17 @@ def main() -> None:
     )
     parser.add_argument("--num-envs", type=int, default=200)
     parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument(
+        "--collision", choices=["remove", "penalize"], default=None, help="test with this rule (default: the run's)"
+    )
     parser.add_argument("--out", type=Path, default=None, help="also write the rows as JSON")
     args = parser.parse_args()
 
     rows = []
     for run in args.runs:
         policy, scenario, env_config, _ = load_policy(run)
+        if args.collision is not None:
+            env_config = env_config.replace(collision=args.collision)
         num_envs = min(args.num_envs, args.episodes)
         variants: list[tuple[str, float | None]] = [("learned", None)] + [("scripted", w) for w in args.waits]
         for target, wait in variants:
