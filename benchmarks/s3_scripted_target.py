@@ -1,7 +1,7 @@
 """Do a trained S3 run's blockers open the door? Its learned blockers with a scripted target.
 
     python benchmarks/s3_scripted_target.py RUN [RUN ...] [--episodes 200] [--waits 0 0.5 1]
-        [--call-distance 6.3] [--collision remove] [--out results/diagnostics/scripted_target.json]
+        [--call-distance 6.3] [--scenario s3] [--collision remove] [--out results/diagnostics/scripted_target.json]
 
 For each run folder (or checkpoint), runs S3's set spawn first with the learned policy for every
 agent, then with `inducenav.evaluation.scripted.InducingTarget` as the target (walk straight at
@@ -53,6 +53,7 @@ def main() -> None:
     )
     parser.add_argument("--num-envs", type=int, default=200)
     parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument("--scenario", default=None, help="test on this scenario (name or YAML; default: the run's)")
     parser.add_argument(
         "--collision", choices=["remove", "penalize"], default=None, help="test with this rule (default: the run's)"
     )
@@ -62,6 +63,8 @@ def main() -> None:
     rows = []
     for run in args.runs:
         policy, scenario, env_config, _ = load_policy(run)
+        if args.scenario is not None:
+            scenario = args.scenario
         if args.collision is not None:
             env_config = env_config.replace(collision=args.collision)
         num_envs = min(args.num_envs, args.episodes)
@@ -73,11 +76,12 @@ def main() -> None:
             else:
                 acting = InducingTarget(env, policy, call_distance=args.call_distance, wait=wait)
             log = run_episodes(acting, scenario, env_config, args.episodes, env=env, seed=args.seed, trajectories=0)
-            if log.scenario != "s3":
-                raise SystemExit(f"{run}: scenario {log.scenario!r}, this diagnostic is for 's3'")
             rows.append({"run": str(run), "target": target, "wait_s": wait, **summarise(log.records, log.n_agents)})
 
-    print(f"S3 set spawn, {args.episodes} episodes each, sampled actions, call {args.call_distance} m from the goal")
+    print(
+        f"set spawn of each run's scenario (or --scenario), {args.episodes} episodes each, sampled actions, "
+        f"call {args.call_distance} m from the goal"
+    )
     header = (
         f"{'run':<40} | {'target':<15} | {'success [95% CI]':<24} | {'conv. s':>7} | {'coll/50':>7} | "
         f"{'target crashed':>14} | {'blocker good responses/ep':>25}"
