@@ -1,6 +1,7 @@
 """Actor: HyperNetwork goal conditioning, masks, per-branch log-probs; the normaliser."""
 
 import numpy as np
+import pytest
 import torch
 
 from inducenav.envs import InduceNavEnv
@@ -26,6 +27,23 @@ def test_hypernetwork_output_changes_with_the_goal_only_through_generated_weight
     g = torch.tensor([[0.3, 0.2]]).expand(3, 2)
     bias = hyper(torch.zeros(3, 16), g)
     torch.testing.assert_close(hyper(2 * x, g) - bias, 2 * (hyper(x, g) - bias), rtol=1e-5, atol=1e-5)
+
+
+def test_voice_prior_sets_a_fresh_policys_chance_of_calling_and_nothing_else():
+    rays, goal, status = obs(2048)
+    mask = torch.ones(2048, 10, dtype=torch.bool)
+    probs = {}
+    for prior in (0.5, 0.02):
+        torch.manual_seed(0)
+        net = ActorNetwork(80, GOAL, (5, 3, 2), hidden_units=32, num_layers=3, voice_prior=prior)
+        with torch.no_grad():
+            probs[prior] = MultiBranchCategorical(net(rays, goal, status, mask), (5, 3, 2)).branches
+    assert abs(probs[0.5][2].probs[:, 1].mean().item() - 0.5) < 0.02
+    assert abs(probs[0.02][2].probs[:, 1].mean().item() - 0.02) < 0.005
+    for branch in (0, 1):  # the same weights (same seed): motion is untouched
+        torch.testing.assert_close(probs[0.5][branch].probs, probs[0.02][branch].probs)
+    with pytest.raises(ValueError, match="voice_prior=0"):
+        ActorNetwork(80, GOAL, (5, 3, 2), voice_prior=0.0)
 
 
 def test_actor_goal_conditioning_changes_the_policy():

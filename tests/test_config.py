@@ -127,6 +127,7 @@ def test_an_unknown_group_option_fails():
         ("budget.stage1_frames=0", ConfigError, "budget.stage1_frames=0"),
         ("protocol.stage1_spawn=sometimes", ConfigError, "protocol.stage1_spawn"),
         ("model.critic.num_heads=3", ConfigError, "num_heads"),
+        ("model.actor.voice_prior=1.0", ConfigError, "model.actor.voice_prior=1.0"),
         ("curiosity.gamma=1.5", ConfigError, "curiosity.gamma"),
         ("device=tpu", ConfigError, "device='tpu'"),
         ("scenario.path=/nonexistent/room.yaml", ScenarioError, "room.yaml"),

@@ -9,6 +9,7 @@ actor:
   conditioning: hyper       # hyper | none  [P: hyper]
   hyper_units: 32           # [A] hidden units of the HyperNetwork's goal encoder
   hyper_rank: 4             # [A] rank of the goal-generated part of the last layer's weights
+  voice_prior: 0.5          # [A] a fresh policy's probability of pressing the voice reminder per decision (0.5: uniform, ML-Agents')
 critic:
   hidden_units: 256         # [P]
   num_layers: 3             # [P]

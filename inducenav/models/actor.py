@@ -83,9 +83,12 @@ class ActorNetwork(nn.Module):
         hyper_rank: int = 4,
         normalize: bool = True,
         precision: str = "float32",
+        voice_prior: float = 0.5,
     ) -> None:
         super().__init__()
         self.precision = check_precision(precision)
+        if not 0.0 < voice_prior < 1.0:
+            raise ValueError(f"model.actor.voice_prior={voice_prior!r} must be in (0, 1)")
         if conditioning not in ("hyper", "none"):
             raise ValueError(f"model.actor.conditioning={conditioning!r}: allowed 'hyper' or 'none'")
         if num_layers < 1:
@@ -106,6 +109,12 @@ class ActorNetwork(nn.Module):
         )
         # One head per branch (ML-Agents: KaimingHeNormal gain 0.1), stored as one layer.
         self.heads = kaiming_linear(hidden_units, sum(self.action_nvec), gain=0.1)
+        # The last branch is the voice reminder (none, voice). A fresh policy presses it with
+        # probability `voice_prior` at each decision (the heads' small weights leave the bias in
+        # charge): 0.5 is the uniform start of ML-Agents, which at 10 Hz spends every reminder
+        # within the first seconds of every episode.
+        with torch.no_grad():
+            self.heads.bias[-1] = self.heads.bias[-2] + math.log(voice_prior / (1.0 - voice_prior))
 
     def forward(self, rays, goal, status, mask) -> torch.Tensor:
         x = self.normalizer(flatten_observation(rays, goal, status))

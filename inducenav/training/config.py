@@ -66,6 +66,7 @@ class ActorConfig:
     conditioning: str
     hyper_units: int
     hyper_rank: int
+    voice_prior: float = 0.5
 
 
 @dataclasses.dataclass
@@ -88,6 +89,11 @@ class ModelConfig:
             raise ConfigError(f"model.precision={self.precision!r} is not allowed: one of {PRECISIONS}")
         if self.actor.conditioning not in ("hyper", "none"):
             raise ConfigError(f"model.actor.conditioning={self.actor.conditioning!r} is not allowed: 'hyper' or 'none'")
+        if not 0.0 < self.actor.voice_prior < 1.0:
+            raise ConfigError(
+                f"model.actor.voice_prior={self.actor.voice_prior!r} must be in (0, 1): the probability that a "
+                "freshly initialised policy presses the voice reminder at a decision (0.5: uniform, ML-Agents')"
+            )
         for part in ("actor", "critic"):
             for key in ("hidden_units", "num_layers"):
                 value = getattr(getattr(self, part), key)

@@ -128,6 +128,7 @@ class POCATrainer:
             conditioning=model.actor.conditioning,
             hyper_units=model.actor.hyper_units,
             hyper_rank=model.actor.hyper_rank,
+            voice_prior=model.actor.voice_prior,
             normalize=model.normalize,
             precision=self.precision,
         ).to(self.device)
