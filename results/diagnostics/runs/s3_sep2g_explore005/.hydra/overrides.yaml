@@ -1,0 +1,17 @@
+- +experiment=s3_inducement
+- budget=cpu
+- logger=csv
+- seed=0
+- protocol.stage1_spawn=set
+- curiosity=off
+- env.rewards.inducer_failure=0
+- env.rewards.inducee_failure=0
+- env.rewards.inducee_separation_per_metre=0.2
+- init_from=runs/s3_ideal_sep2g_continued2
+- algo.entropy_coeff=0.005
+- algo.beta_schedule=constant
+- budget.stage1_frames=1228800
+- budget.stage2_episodes=0
+- budget.test_episodes=200
+- progress=false
+- name=s3_sep2g_explore005
