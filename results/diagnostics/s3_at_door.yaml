@@ -1,5 +1,5 @@
 # Diagnostic variant of S3 (conf/scenario/s3.yaml): the target spawns 1.3 m before the door,
-# facing it, where the paper's solution has it call (tests/test_evaluation.py's scripted target),
+# facing it, where the scripted target of inducenav/evaluation/scripted.py calls,
 # instead of at (-5, 0). Everything else is S3's. Asks whether the target learns to walk through
 # the opening the blockers leave when it need not first find its way to the door. Used by
 # results/diagnostics/README.md.
