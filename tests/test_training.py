@@ -166,3 +166,30 @@ def test_bad_algo_values_are_rejected_before_training():
             curiosity_config("off"),
             num_envs=8,
         )
+
+
+def test_the_voice_prior_changes_nothing_where_the_voice_is_masked():
+    """The no-inducement experiments mask the voice choice, so a study that sets
+    `model.actor.voice_prior` need not rerun them: training is the same, bit for bit."""
+    params = {}
+    for prior in (0.5, 0.02):
+        trainer = POCATrainer(
+            TWO_GOALS,
+            SimConfig.default(episode_length=4.0, inducement={"enabled": False}),
+            algo_config(frames_per_batch=256, minibatch_size=64),
+            model_config(
+                actor={"hidden_units": 32, "num_layers": 2, "hyper_units": 8, "voice_prior": prior},
+                critic={"hidden_units": 32, "num_layers": 1},
+            ),
+            curiosity_config("off"),
+            num_envs=8,
+            seed=0,
+        )
+        trainer.fit(256 * 2, progress=False)
+        params[prior] = {k: v.clone() for k, v in trainer.actor_network.state_dict().items()}
+    for key, value in params[0.5].items():
+        if key == "heads.bias":  # differs in the voice entry only, which the mask never lets act
+            torch.testing.assert_close(value[:-1], params[0.02][key][:-1], rtol=0, atol=0)
+            assert value[-1] != params[0.02][key][-1]
+        else:
+            torch.testing.assert_close(value, params[0.02][key], rtol=0, atol=0)
