@@ -1,7 +1,8 @@
 """Do a trained S3 run's blockers open the door? Its learned blockers with a scripted target.
 
     python benchmarks/s3_scripted_target.py RUN [RUN ...] [--episodes 200] [--waits 0 0.5 1]
-        [--call-distance 6.3] [--scenario s3] [--collision remove] [--out results/diagnostics/scripted_target.json]
+        [--call-distance 6.3] [--scenario s3] [--collision remove] [--probe]
+        [--out results/diagnostics/scripted_target.json]
 
 For each run folder (or checkpoint), runs S3's set spawn first with the learned policy for every
 agent, then with `inducenav.evaluation.scripted.InducingTarget` as the target (walk straight at
@@ -9,7 +10,8 @@ the goal, call 1.3 m before the door, wait, walk on) and the learned policy for 
 If the scripted target gets through where the learned one does not, the blockers have learned to
 step aside and what is missing is the target's half. Sampled actions, as in the paper's test.
 "Blocker good responses" counts the blockers' inducee successes per episode, to anyone's call
-(the blockers also call each other).
+(the blockers also call each other). `--probe` also asks the learned policy, at every decision of
+the scripted target's shortest wait after its call, how it would move the target from there.
 """
 
 from __future__ import annotations
@@ -19,11 +21,42 @@ import json
 from pathlib import Path
 
 import numpy as np
+import torch
 
 from inducenav.envs.torchrl_env import InduceNavEnv
 from inducenav.evaluation import aggregate, run_episodes
 from inducenav.evaluation.scripted import InducingTarget
 from inducenav.experiment import load_policy
+from inducenav.models.actor import LOGITS_KEY
+
+
+class TargetProbe:
+    """The learned policy, also recording the probabilities it gives the target's linear branch
+    (none, forward, backward, left, right) at each decision after the target's first call, on
+    the path the scripted target takes: would the learned target walk on from there?"""
+
+    def __init__(self, policy, env: InduceNavEnv, horizon: int = 25) -> None:
+        self.policy, self.env = policy, env
+        self.sums = np.zeros((horizon, 5))
+        self.counts = np.zeros(horizon)
+
+    def __call__(self, td):
+        td = self.policy(td)
+        w = self.env.world
+        since = w.steps_since_reminder[:, 0]
+        keep = (w.reminders_used[:, 0] == 1) & w.alive[:, 0] & (since < len(self.counts))
+        probs = torch.softmax(td.get(LOGITS_KEY)[:, 0, :5].float(), dim=-1).numpy()
+        np.add.at(self.sums, since[keep], probs[keep])
+        np.add.at(self.counts, since[keep], 1)
+        return td
+
+    def rows(self) -> list[dict[str, float]]:
+        names = ("none", "forward", "backward", "left", "right")
+        return [
+            {"decision_after_call": k, "samples": int(n), **dict(zip(names, (self.sums[k] / n).tolist(), strict=True))}
+            for k, n in enumerate(self.counts)
+            if n
+        ]
 
 
 def summarise(records: list[dict], n_agents: int) -> dict[str, float]:
@@ -57,10 +90,15 @@ def main() -> None:
     parser.add_argument(
         "--collision", choices=["remove", "penalize"], default=None, help="test with this rule (default: the run's)"
     )
+    parser.add_argument(
+        "--probe",
+        action="store_true",
+        help="also print the learned target's move probabilities along the scripted path",
+    )
     parser.add_argument("--out", type=Path, default=None, help="also write the rows as JSON")
     args = parser.parse_args()
 
-    rows = []
+    rows, probes = [], {}
     for run in args.runs:
         policy, scenario, env_config, _ = load_policy(run)
         if args.scenario is not None:
@@ -74,8 +112,11 @@ def main() -> None:
             if target == "learned":
                 acting = policy
             else:
-                acting = InducingTarget(env, policy, call_distance=args.call_distance, wait=wait)
+                probe = TargetProbe(policy, env) if args.probe and wait == min(args.waits) else None
+                acting = InducingTarget(env, probe or policy, call_distance=args.call_distance, wait=wait)
             log = run_episodes(acting, scenario, env_config, args.episodes, env=env, seed=args.seed, trajectories=0)
+            if target == "scripted" and probe is not None:
+                probes[str(run)] = probe.rows()
             rows.append({"run": str(run), "target": target, "wait_s": wait, **summarise(log.records, log.n_agents)})
 
     print(
@@ -96,10 +137,20 @@ def main() -> None:
             f"{r['collisions_per_50']:>7.1f} | {r['target_crash_rate']:>14.1%} | "
             f"{r['blocker_responses_that_succeed']:>25.2f}"
         )
+    for run, probe_rows in probes.items():
+        print(f"\n{Path(run).name}: the learned policy's move probabilities for the target on the scripted path")
+        print(f"{'decision':>8} | {'samples':>7} | {'none':>5} | {'fwd':>5} | {'back':>5} | {'left':>5} | {'right':>5}")
+        for r in probe_rows[::3]:
+            print(
+                f"{r['decision_after_call']:>8} | {r['samples']:>7} | {r['none']:>5.2f} | {r['forward']:>5.2f} | "
+                f"{r['backward']:>5.2f} | {r['left']:>5.2f} | {r['right']:>5.2f}"
+            )
+        walk_on = float(np.prod([r["forward"] for r in probe_rows if 1 <= r["decision_after_call"] <= 20]))
+        print(f"product of P(forward) over decisions 1-20 (walking on the whole way): {walk_on:.1e}")
     if args.out is not None:
         args.out.parent.mkdir(parents=True, exist_ok=True)
         settings = {k: str(v) for k, v in vars(args).items()}
-        args.out.write_text(json.dumps({"args": settings, "rows": rows}, indent=2) + "\n")
+        args.out.write_text(json.dumps({"args": settings, "rows": rows, "probes": probes}, indent=2) + "\n")
         print(f"wrote {args.out}")
 
 
