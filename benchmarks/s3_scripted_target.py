@@ -28,6 +28,7 @@ from inducenav.evaluation import aggregate, run_episodes
 from inducenav.evaluation.scripted import InducingTarget
 from inducenav.experiment import load_policy
 from inducenav.models.actor import LOGITS_KEY
+from inducenav.sim.world import LINEAR_CHOICES
 
 
 class TargetProbe:
@@ -37,7 +38,7 @@ class TargetProbe:
 
     def __init__(self, policy, env: InduceNavEnv, horizon: int = 25) -> None:
         self.policy, self.env = policy, env
-        self.sums = np.zeros((horizon, 5))
+        self.sums = np.zeros((horizon, LINEAR_CHOICES))
         self.counts = np.zeros(horizon)
 
     def __call__(self, td):
@@ -45,7 +46,7 @@ class TargetProbe:
         w = self.env.world
         since = w.steps_since_reminder[:, 0]
         keep = (w.reminders_used[:, 0] == 1) & w.alive[:, 0] & (since < len(self.counts))
-        probs = torch.softmax(td.get(LOGITS_KEY)[:, 0, :5].float(), dim=-1).numpy()
+        probs = torch.softmax(td.get(LOGITS_KEY)[:, 0, :LINEAR_CHOICES].float(), dim=-1).numpy()
         np.add.at(self.sums, since[keep], probs[keep])
         np.add.at(self.counts, since[keep], 1)
         return td

@@ -15,6 +15,7 @@ from tensordict import TensorDictBase
 
 from inducenav.envs.torchrl_env import InduceNavEnv
 from inducenav.evaluation.rollout import Policy
+from inducenav.sim.geometry import wrap_angle
 
 FORWARD, NO_MOVE = 1, 0
 CLOCKWISE, COUNTER_CLOCKWISE, NO_TURN = 1, 2, 0
@@ -55,8 +56,7 @@ class InducingTarget:
         w = self.env.world
         to_goal = w.goal[:, 0] - w.pos[:, 0]
         distance = np.linalg.norm(to_goal, axis=-1)
-        off = np.arctan2(to_goal[:, 1], to_goal[:, 0]) - w.heading[:, 0]
-        off = (off + np.pi) % (2 * np.pi) - np.pi
+        off = wrap_angle(np.arctan2(to_goal[:, 1], to_goal[:, 0]) - w.heading[:, 0])
         turn = np.where(np.abs(off) <= self.heading_tolerance, NO_TURN, np.where(off > 0, COUNTER_CLOCKWISE, CLOCKWISE))
         called = w.reminders_used[:, 0] > 0
         call_now = ~called & (distance <= self.call_distance)

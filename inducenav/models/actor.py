@@ -111,8 +111,8 @@ class ActorNetwork(nn.Module):
         self.heads = kaiming_linear(hidden_units, sum(self.action_nvec), gain=0.1)
         # The last branch is the voice reminder (none, voice). A fresh policy presses it with
         # probability `voice_prior` at each decision (the heads' small weights leave the bias in
-        # charge): 0.5 is the uniform start of ML-Agents, which at 10 Hz spends every reminder
-        # within the first seconds of every episode.
+        # charge): 0.5 is the uniform start of ML-Agents, with which at 10 Hz every agent spends
+        # its three reminders within the first ~16 s of every episode (the 8 s cooldown apart).
         with torch.no_grad():
             self.heads.bias[-1] = self.heads.bias[-2] + math.log(voice_prior / (1.0 - voice_prior))
 
