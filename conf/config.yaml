@@ -7,6 +7,7 @@ defaults:
   - algo: poca
   - model: default
   - curiosity: "on"
+  - imitation: "off"
   - logger: [csv, wandb]
   - budget: cpu
   - _self_

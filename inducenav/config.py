@@ -16,7 +16,7 @@ from hydra.core.config_store import ConfigStore
 from omegaconf import MISSING, DictConfig, OmegaConf
 
 from inducenav.sim.config import SPAWN_VARIANTS, ConfigError, SimConfig
-from inducenav.training.config import AlgoConfig, CuriosityConfig, ModelConfig
+from inducenav.training.config import AlgoConfig, CuriosityConfig, ImitationConfig, ModelConfig
 
 
 @dataclasses.dataclass
@@ -88,6 +88,7 @@ class InduceNavConfig:
     algo: AlgoConfig = MISSING
     model: ModelConfig = MISSING
     curiosity: CuriosityConfig = MISSING
+    imitation: ImitationConfig = field(default_factory=ImitationConfig)
     logger: LoggerConfig = field(default_factory=LoggerConfig)
     budget: BudgetConfig = MISSING
 
@@ -106,14 +107,22 @@ def to_objects(cfg: DictConfig) -> dict[str, Any]:
     algo = AlgoConfig(**OmegaConf.to_container(cfg.algo, resolve=True))
     model = OmegaConf.to_object(cfg.model)
     curiosity = OmegaConf.to_object(cfg.curiosity)
+    imitation = OmegaConf.to_object(cfg.imitation)
     budget = OmegaConf.to_object(cfg.budget)
     protocol = OmegaConf.to_object(cfg.protocol)
     validate(cfg, env, algo, model, curiosity, budget, protocol)
+    imitation.validate()
+    if imitation.enabled and not env.inducement.enabled:
+        raise ConfigError(
+            f"imitation.demonstrator={imitation.demonstrator!r} calls with the voice reminder, but "
+            "env.inducement.enabled=false masks it; use imitation=off for experiments without inducement"
+        )
     return {
         "env": env,
         "algo": algo,
         "model": model,
         "curiosity": curiosity,
+        "imitation": imitation,
         "budget": budget,
         "protocol": protocol,
         "scenario": scenario_source(cfg),

@@ -113,6 +113,7 @@ def build_trainer(cfg: DictConfig, loggers=()):
         objs["algo"],
         objs["model"],
         objs["curiosity"],
+        imitation=objs["imitation"],
         num_envs=objs["budget"].num_envs,
         seed=cfg.seed,
         device=cfg.device,

@@ -1,10 +1,13 @@
-"""A scripted target for asking which half of a learned behaviour is missing.
+"""Scripted agents: a diagnostic target and S3's demonstrator.
 
 In S3 the group converges only if the blockers step aside when the target calls *and* the
 target walks through the opening they leave. When a trained run gets 0% success, pairing its
 learned blockers with `InducingTarget` (the target's half of the paper's solution, scripted)
 tells the two apart: if this target gets through, the blockers have learned their part and the
 learned target has not. `benchmarks/s3_scripted_target.py` runs it on trained runs.
+
+With `SteppingAsideBlockers` for the others it is the whole paper solution of S3, scripted: the
+demonstrator that `imitation=s3_scripted` records demonstrations from (`DEMONSTRATORS`).
 """
 
 from __future__ import annotations
@@ -17,7 +20,7 @@ from inducenav.envs.torchrl_env import InduceNavEnv
 from inducenav.evaluation.rollout import Policy
 from inducenav.sim.geometry import wrap_angle
 
-FORWARD, NO_MOVE = 1, 0
+FORWARD, NO_MOVE, BACKWARD = 1, 0, 2
 CLOCKWISE, COUNTER_CLOCKWISE, NO_TURN = 1, 2, 0
 VOICE = 1
 
@@ -78,3 +81,47 @@ class InducingTarget:
         action[:, 0] = torch.from_numpy(self.target_action()).to(action)
         td.set(("agents", "action"), action)
         return td
+
+
+class SteppingAsideBlockers:
+    """Every agent but the target, as S3's blockers answer a call: stand on the goal, back away
+    along their heading while they are inducees, and once the event is over walk back to the
+    goal when no other agent is within `clearance` metres of it. Never calls.
+
+    Backing away along the heading is the way out of the door in S3's set spawn, where blue and
+    purple face each other across it; it is not a general avoidance rule.
+    """
+
+    def __init__(self, env: InduceNavEnv, *, clearance: float = 1.2, home: float = 0.1) -> None:
+        if clearance <= 0 or home <= 0:
+            raise ValueError(f"clearance={clearance!r} and home={home!r} must be > 0 (metres)")
+        self.env, self.clearance, self.home = env, float(clearance), float(home)
+
+    def actions(self) -> np.ndarray:
+        """`[num_envs, n_agents, 3]` branch choices (the target's row is left at no-op)."""
+        w = self.env.world
+        to_goal = w.goal - w.pos  # [B, N, 2]
+        off_goal = np.linalg.norm(to_goal, axis=-1) > self.home
+        # distance of every active agent j to the goal of agent i: [B, i, j]
+        near = np.linalg.norm(w.pos[:, None, :, :] - w.goal[:, :, None, :], axis=-1) < self.clearance
+        near &= w.alive[:, None, :] & ~np.eye(w.n_agents, dtype=bool)[None]
+        ahead = (to_goal * np.stack([np.cos(w.heading), np.sin(w.heading)], axis=-1)).sum(-1) >= 0
+        walk_back = ~w.inducee() & off_goal & ~near.any(-1)
+        action = np.zeros((w.num_envs, w.n_agents, 3), dtype=np.int64)
+        homeward = np.where(ahead, FORWARD, BACKWARD)
+        action[..., 0] = np.where(w.inducee(), BACKWARD, np.where(walk_back, homeward, NO_MOVE))
+        action[:, 0] = 0
+        return action
+
+    def __call__(self, td: TensorDictBase) -> TensorDictBase:
+        return td.set(("agents", "action"), torch.from_numpy(self.actions()))
+
+
+def s3_demonstrator(env: InduceNavEnv) -> InducingTarget:
+    """S3's paper solution, scripted: the target calls 1.3 m before the door and walks on at once;
+    the blockers step aside for the event and return once it is past (7.3 s on the set spawn)."""
+    return InducingTarget(env, SteppingAsideBlockers(env), call_distance=6.3, wait=0.0)
+
+
+#: Demonstrators by name (`imitation.demonstrator`): env -> policy reading that env's world.
+DEMONSTRATORS = {"s3_scripted": s3_demonstrator}

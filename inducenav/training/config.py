@@ -126,6 +126,45 @@ class CuriosityConfig:
             raise ConfigError(f"curiosity.forward_weight={self.forward_weight!r} must be in [0, 1]")
 
 
+@dataclasses.dataclass
+class ImitationConfig:
+    """Behavioural cloning from a scripted demonstrator (`conf/imitation/`); off by default.
+
+    The defaults are `conf/imitation/off.yaml`'s, so run configs saved before the group existed
+    load as runs without imitation.
+    """
+
+    enabled: bool = False
+    demonstrator: str = "s3_scripted"
+    episodes: int = 16
+    noise: float = 0.0
+    strength: float = 0.5
+    steps: int = 0
+    batch_size: int = 256
+    min_success: float = 0.9
+
+    def validate(self) -> None:
+        from inducenav.evaluation.scripted import DEMONSTRATORS
+
+        if self.demonstrator not in DEMONSTRATORS:
+            raise ConfigError(
+                f"imitation.demonstrator={self.demonstrator!r} is not allowed: one of {sorted(DEMONSTRATORS)}"
+            )
+        for key in ("episodes", "batch_size"):
+            if getattr(self, key) <= 0:
+                raise ConfigError(f"imitation.{key}={getattr(self, key)!r} must be > 0")
+        if self.strength < 0:
+            raise ConfigError(f"imitation.strength={self.strength!r} must be >= 0")
+        if self.steps < 0:
+            raise ConfigError(f"imitation.steps={self.steps!r} must be >= 0 (0: constant strength)")
+        if not 0.0 <= self.noise < 1.0:
+            raise ConfigError(
+                f"imitation.noise={self.noise!r} must be in [0, 1): the chance of a random motion per agent-step"
+            )
+        if not 0.0 <= self.min_success <= 1.0:
+            raise ConfigError(f"imitation.min_success={self.min_success!r} must be in [0, 1]")
+
+
 def load_group(group: str, name: str, conf_dir: Path = CONF_DIR) -> dict[str, Any]:
     """Read `conf/<group>/<name>.yaml`, following a `defaults:` list of sibling files as Hydra does."""
     path = conf_dir / group / f"{name}.yaml"

@@ -4,7 +4,7 @@
     -> update the observation normalisers (collected data only)
     -> POCA advantage (values, baselines, lambda-returns; curiosity rewards)
     -> `num_epochs` passes of minibatches from a `ReplayBuffer` (`SamplerWithoutReplacement`)
-       through `POCALoss` (+ the ICM loss), one Adam
+       through `POCALoss` (+ the ICM loss, + behavioural cloning on demonstrations), one Adam
     -> schedules, weights back to the collector, logs, checkpoint.
 
 Counters are env-steps ("frames"); `agent_steps` counts live agent decisions as ML-Agents does.
@@ -22,7 +22,7 @@ import torch
 from tensordict import TensorDictBase
 from torchrl.checkpoint import Checkpoint, GlobalRNGState, RunCheckpointer, resolve_checkpoint_path
 from torchrl.collectors import Collector
-from torchrl.data import LazyTensorStorage, SamplerWithoutReplacement, TensorDictReplayBuffer
+from torchrl.data import LazyTensorStorage, RandomSampler, SamplerWithoutReplacement, TensorDictReplayBuffer
 from tqdm.auto import tqdm
 
 from inducenav.envs import InduceNavEnv
@@ -32,10 +32,13 @@ from inducenav.models.curiosity import ICM
 from inducenav.models.layers import resolve_precision
 from inducenav.models.value import POCAValueModel
 from inducenav.objectives.advantage import INTRINSIC_KEY, VALUE_TARGET_KEY, POCAAdvantage
+from inducenav.objectives.behavioral_cloning import BehavioralCloningLoss
 from inducenav.objectives.poca_loss import POCALoss
 from inducenav.objectives.schedules import Schedule
 from inducenav.sim import ACTION_NVEC, SimConfig
-from inducenav.training.config import AlgoConfig, CuriosityConfig, ModelConfig
+from inducenav.sim.config import ConfigError
+from inducenav.training.config import AlgoConfig, CuriosityConfig, ImitationConfig, ModelConfig
+from inducenav.training.demonstrations import record_demonstrations
 
 # ML-Agents' schedule floors (mlagents-poca.md 5).
 LR_FLOOR, EPSILON_FLOOR, BETA_FLOOR = 1e-10, 0.1, 1e-5
@@ -99,6 +102,7 @@ class POCATrainer:
         model: ModelConfig,
         curiosity: CuriosityConfig,
         *,
+        imitation: ImitationConfig | None = None,
         num_envs: int,
         seed: int = 0,
         device: str = "cpu",
@@ -107,6 +111,8 @@ class POCATrainer:
         algo.validate(num_envs)
         model.validate()
         curiosity.validate()
+        if imitation is not None:
+            imitation.validate()
         self.scenario, self.env_config = scenario, env_config
         self.algo, self.model_config, self.curiosity_config = algo, model, curiosity
         self.num_envs, self.seed = num_envs, seed
@@ -174,6 +180,10 @@ class POCATrainer:
             ignore_done=[False, True][: len(gammas)],  # curiosity always bootstraps (ML-Agents)
             intrinsic=self._intrinsic_reward if curiosity.enabled else None,
         )
+        self.imitation = imitation if imitation is not None and imitation.enabled else None
+        self.demonstrations, self.bc_loss, self.demo_buffer = None, None, None
+        if self.imitation is not None:
+            self._prepare_imitation(self.imitation)
         params = list(self.actor_network.parameters()) + list(self.value_model.parameters())
         if self.icm is not None:
             params += list(self.icm.parameters())
@@ -183,6 +193,37 @@ class POCATrainer:
     # ------------------------------------------------------------------ pieces
     def _intrinsic_reward(self, obs, next_obs, actions, mask) -> torch.Tensor:
         return self.icm.intrinsic_reward(obs, next_obs, actions, self.curiosity_config.strength, mask=mask)
+
+    def _prepare_imitation(self, imitation: ImitationConfig) -> None:
+        """Record the demonstrations (a second or so; the same every time for a seed, so a resumed
+        run needs nothing saved) and refuse a demonstrator that does not solve the scenario."""
+        demos = record_demonstrations(
+            self.scenario,
+            self.env_config,
+            imitation.demonstrator,
+            episodes=imitation.episodes,
+            noise=imitation.noise,
+            seed=self.seed,
+        )
+        if demos.success_rate < imitation.min_success:
+            raise ConfigError(
+                f"imitation.demonstrator={imitation.demonstrator!r} converges in {demos.success_rate:.0%} of its "
+                f"{demos.episodes} episodes on this scenario's set spawn, below imitation.min_success="
+                f"{imitation.min_success}; it does not demonstrate a solution here"
+            )
+        self.demonstrations = demos
+        self.bc_loss = BehavioralCloningLoss(self.policy, strength=imitation.strength)
+        self.demo_buffer = TensorDictReplayBuffer(
+            storage=LazyTensorStorage(demos.samples.numel(), device=self.device),
+            sampler=RandomSampler(),
+            batch_size=imitation.batch_size,
+        )
+        self.demo_buffer.extend(demos.samples.to(self.device))
+
+    def bc_strength(self, frames: int) -> float:
+        """The imitation weight after `frames` env-steps of this learner (all stages together)."""
+        im = self.imitation
+        return Schedule(im.strength, 0.0, max(im.steps, 1), "linear" if im.steps > 0 else "constant")(frames)
 
     def make_env(self, env_config: SimConfig | None = None, num_envs: int | None = None, seed=None) -> InduceNavEnv:
         return InduceNavEnv(
@@ -226,6 +267,9 @@ class POCATrainer:
         for group in self.optimizer.param_groups:
             group["lr"] = values["learning_rate"]
         self.loss.set_schedules(values["clip_epsilon"], values["entropy_coeff"])
+        if self.bc_loss is not None:
+            values["bc_strength"] = self.bc_strength(self.counters["frames"])
+            self.bc_loss.set_strength(values["bc_strength"])
         return values
 
     # ------------------------------------------------------------------ the loop
@@ -335,6 +379,11 @@ class POCATrainer:
             for minibatch in buffer:
                 losses = self.loss(minibatch)
                 terms = {k: v for k, v in losses.items() if k.startswith("loss_")}
+                if self.bc_loss is not None:
+                    bc = self.bc_loss(self.demo_buffer.sample())
+                    terms["loss_bc"] = bc["loss_bc"]
+                    for key in ("bc_nll", "bc_accuracy"):
+                        losses.set(key, bc[key])
                 if self.icm is not None:
                     icm_losses = self._icm_loss(minibatch)
                     terms["loss_curiosity"] = icm_losses["loss"]
@@ -354,8 +403,9 @@ class POCATrainer:
                     self.icm.mark_updated()
                 for key, value in losses.items():
                     sums[key] = sums.get(key, 0.0) + float(value.detach())
-                if self.icm is not None:
-                    sums["loss_curiosity"] = sums.get("loss_curiosity", 0.0) + float(terms["loss_curiosity"].detach())
+                for key in ("loss_curiosity", "loss_bc"):
+                    if key in terms:
+                        sums[key] = sums.get(key, 0.0) + float(terms[key].detach())
                 steps += 1
         self.counters["updates"] += steps
         metrics.update({f"loss/{k}": v / max(steps, 1) for k, v in sums.items()})
@@ -407,6 +457,9 @@ class POCATrainer:
             else float("nan"),
             "return/extrinsic": float(live_target.mean()),
         }
+        if self.demonstrations is not None:
+            out["imitation/demo_success_rate"] = self.demonstrations.success_rate
+            out["imitation/demo_samples"] = float(self.demonstrations.samples.numel())
         if self.icm is not None:
             out["reward/curiosity"] = float(batch.get(INTRINSIC_KEY).squeeze(-1)[alive].mean())
             out["value/curiosity"] = float(batch.get("state_value")[..., 1].mean())
