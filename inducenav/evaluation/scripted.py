@@ -43,16 +43,22 @@ class InducingTarget:
         call_distance: float = 6.3,
         wait: float = 0.0,
         heading_tolerance: float = 0.05,
+        call_zone: float = 0.0,
+        stop_to_call: bool = True,
     ) -> None:
         if call_distance <= 0:
             raise ValueError(f"call_distance={call_distance!r} must be > 0 (metres from the goal)")
         if wait < 0:
             raise ValueError(f"wait={wait!r} must be >= 0 (seconds)")
+        if call_zone < 0:
+            raise ValueError(f"call_zone={call_zone!r} must be >= 0 (metres)")
         self.env = env
         self.others = others
         self.call_distance = float(call_distance)
         self.wait_steps = int(round(wait / env.world.config.dt))
         self.heading_tolerance = float(heading_tolerance)
+        self.call_zone = float(call_zone)
+        self.stop_to_call = bool(stop_to_call)
 
     def target_action(self) -> np.ndarray:
         """`[num_envs, 3]` branch choices of agent 0 for the world's current state."""
@@ -63,12 +69,14 @@ class InducingTarget:
         turn = np.where(np.abs(off) <= self.heading_tolerance, NO_TURN, np.where(off > 0, COUNTER_CLOCKWISE, CLOCKWISE))
         called = w.reminders_used[:, 0] > 0
         call_now = ~called & (distance <= self.call_distance)
+        in_zone = (distance <= self.call_distance) & (distance >= self.call_distance - self.call_zone)
         waiting = called & (w.steps_since_reminder[:, 0] < self.wait_steps)
         home = distance <= 0.1  # well inside the goal disc: stop there
+        stop = (call_now & self.stop_to_call) | waiting | home
         action = np.zeros((w.num_envs, 3), dtype=np.int64)
-        action[:, 0] = np.where(call_now | waiting | home, NO_MOVE, FORWARD)
-        action[:, 1] = np.where(call_now, NO_TURN, turn)
-        action[:, 2] = np.where(call_now, VOICE, 0)
+        action[:, 0] = np.where(stop, NO_MOVE, FORWARD)
+        action[:, 1] = np.where(call_now & self.stop_to_call, NO_TURN, turn)
+        action[:, 2] = np.where(call_now | in_zone, VOICE, 0)  # presses after the first do nothing
         return action
 
     def __call__(self, td: TensorDictBase) -> TensorDictBase:
@@ -118,9 +126,11 @@ class SteppingAsideBlockers:
 
 
 def s3_demonstrator(env: InduceNavEnv) -> InducingTarget:
-    """S3's paper solution, scripted: the target calls 1.3 m before the door and walks on at once;
-    the blockers step aside for the event and return once it is past (7.3 s on the set spawn)."""
-    return InducingTarget(env, SteppingAsideBlockers(env), call_distance=6.3, wait=0.0)
+    """S3's paper solution, scripted: the target calls 1.3 m before the door without stopping (and
+    keeps pressing, which does nothing more, for the next metre, so that the call is not a single
+    state among hundreds); the blockers step aside for the event and return once it is past (6.8 s
+    on the set spawn)."""
+    return InducingTarget(env, SteppingAsideBlockers(env), call_distance=6.3, call_zone=1.0, stop_to_call=False)
 
 
 #: Demonstrators by name (`imitation.demonstrator`): env -> policy reading that env's world.

@@ -1,0 +1,172 @@
+"""Behavioural cloning: the scripted S3 demonstrator, its demonstrations, the loss and its place in training."""
+
+import math
+
+import numpy as np
+import pytest
+import torch
+
+from inducenav.envs.torchrl_env import InduceNavEnv
+from inducenav.evaluation.rollout import run_episodes
+from inducenav.evaluation.scripted import SteppingAsideBlockers, s3_demonstrator
+from inducenav.objectives.behavioral_cloning import BehavioralCloningLoss
+from inducenav.sim import ACTION_NVEC, ConfigError, SimConfig
+from inducenav.training.config import ImitationConfig, algo_config, curiosity_config, model_config
+from inducenav.training.demonstrations import record_demonstrations
+from inducenav.training.trainer import POCATrainer
+from tests.test_config import composed
+
+SMALL_MODEL = {
+    "actor": {"hidden_units": 32, "num_layers": 2, "hyper_units": 8},
+    "critic": {"hidden_units": 32, "num_layers": 1},
+}
+
+
+def test_the_s3_demonstrator_converges_when_the_target_arrives():
+    config = SimConfig.default()
+    env = InduceNavEnv("s3", config, num_envs=2)
+    log = run_episodes(s3_demonstrator(env), "s3", config, 2, env=env)
+    for r in log.records:
+        # 9.5 m from (-5, 0) to the edge of the goal disc at 1.4 m/s: 68 steps (it calls without
+        # stopping); the blockers are back on their goals before that.
+        assert r["success"] and r["convergence_time"] == pytest.approx(6.8)
+        assert r["arrival_time_0"] == pytest.approx(6.8)
+        assert r["voice_reminders_0"] == 1 and r["inducer_successes_0"] == 1
+        assert not (r["crashed_0"] or r["crashed_1"] or r["crashed_2"])
+        assert r["voice_reminders_1"] == r["voice_reminders_2"] == 0
+
+
+def test_the_blockers_back_away_only_while_called():
+    env = InduceNavEnv("s3", SimConfig.default(), num_envs=1)
+    env.reset()
+    blockers = SteppingAsideBlockers(env)
+    assert (blockers.actions() == 0).all()  # on their goals, nobody calling: stand
+    action = np.zeros((1, 3, 3), dtype=np.int64)
+    env.world.pos[0, 0] = (-1.3, 0.0)  # the target 1.3 m before the door calls
+    action[0, 0, 2] = 1
+    env.world.step(action)
+    assert env.world.inducee()[0, 1:].all()
+    assert (blockers.actions()[0, 1:, 0] == 2).all() and (blockers.actions()[0, 0] == 0).all()
+    with pytest.raises(ValueError, match="clearance"):
+        SteppingAsideBlockers(env, clearance=0.0)
+
+
+def test_demonstrations_hold_one_sample_per_live_agent_step_with_the_demonstrators_choice():
+    demos = record_demonstrations("s3", SimConfig.default(), "s3_scripted", episodes=2)
+    assert demos.success_rate == 1.0 and demos.convergence_time == pytest.approx(6.8)
+    assert demos.samples.batch_size == torch.Size([2 * 300 * 3]) and demos.dropped_masked == 0
+    action = demos.samples.get(("agents", "action"))
+    assert action.shape == (1800, 1, 3)
+    # the target presses while 6.3 to 5.3 m from its goal: after steps 27 to 33 of 0.14 m from 10 m
+    assert int((action[..., 2] == 1).sum()) == 2 * 7
+    assert demos.samples.get(("agents", "observation", "rays")).shape[:2] == (1800, 1)
+
+
+def test_noisy_demonstrations_keep_the_demonstrators_choice_not_the_executed_one():
+    demos = record_demonstrations("s3", SimConfig.default(), "s3_scripted", episodes=8, noise=0.3, seed=1)
+    motion = demos.samples.get(("agents", "action"))[..., 0]
+    assert not ((motion == 3) | (motion == 4)).any()  # it never strafes; the random slips did
+    assert demos.success_rate < 1.0  # the slips were executed: some episodes went wrong
+    assert demos.samples.numel() < 8 * 300 * 3  # crashed agents leave no samples
+
+
+def test_an_unknown_demonstrator_is_refused():
+    with pytest.raises(ConfigError, match="imitation.demonstrator='nobody'.*s3_scripted"):
+        record_demonstrations("s3", SimConfig.default(), "nobody", episodes=1)
+
+
+@pytest.mark.parametrize(
+    ("key", "value", "message"),
+    [
+        ("episodes", 0, "imitation.episodes=0 must be > 0"),
+        ("strength", -1.0, "imitation.strength=-1.0 must be >= 0"),
+        ("steps", -5, "imitation.steps=-5 must be >= 0"),
+        ("noise", 1.0, r"imitation.noise=1.0 must be in \[0, 1\)"),
+        ("min_success", 2.0, r"imitation.min_success=2.0 must be in \[0, 1\]"),
+        ("demonstrator", "x", "imitation.demonstrator='x' is not allowed"),
+    ],
+)
+def test_bad_imitation_values_are_refused_naming_the_key(key, value, message):
+    with pytest.raises(ConfigError, match=message):
+        ImitationConfig(enabled=True, **{key: value}).validate()
+
+
+def test_a_fresh_policy_is_near_uniform_and_the_loss_scales_with_its_strength():
+    trainer = trainer_on("s3", imitation=None)
+    demos = record_demonstrations("s3", SimConfig.default(), "s3_scripted", episodes=1)
+    loss = BehavioralCloningLoss(trainer.policy, strength=0.25)
+    out = loss(demos.samples[:512])
+    # uniform over 5 x 3 x 2 choices: -log(1/30) per agent-step
+    assert float(out["bc_nll"]) == pytest.approx(math.log(np.prod(ACTION_NVEC)), abs=0.05)
+    assert float(out["loss_bc"].detach()) == pytest.approx(0.25 * float(out["bc_nll"]))
+
+
+def test_cloning_learns_the_demonstrations_on_a_fixed_batch():
+    trainer = trainer_on("s3", imitation=None)
+    batch = record_demonstrations("s3", SimConfig.default(), "s3_scripted", episodes=1).samples
+    loss = BehavioralCloningLoss(trainer.policy, strength=1.0)
+    optimizer = torch.optim.Adam(trainer.actor_network.parameters(), lr=1e-3)
+    first = loss(batch)
+    for _ in range(300):
+        optimizer.zero_grad()
+        loss(batch)["loss_bc"].backward()
+        optimizer.step()
+    last = loss(batch)
+    assert float(last["bc_nll"]) < 0.2 * float(first["bc_nll"])
+    assert float(last["bc_accuracy"]) > 0.95
+
+
+def trainer_on(scenario, imitation, inducement=True, **algo):
+    return POCATrainer(
+        scenario,
+        SimConfig.default(inducement={"enabled": inducement}),
+        algo_config(frames_per_batch=256, minibatch_size=64, **algo),
+        model_config(**SMALL_MODEL),
+        curiosity_config("off"),
+        imitation=imitation,
+        num_envs=8,
+    )
+
+
+class Recorder:
+    def __init__(self):
+        self.scalars = {}
+
+    def log_scalar(self, name, value, step):
+        self.scalars.setdefault(name, []).append(value)
+
+
+def test_training_with_imitation_logs_and_lowers_the_cloning_loss():
+    trainer = trainer_on("s3", ImitationConfig(enabled=True, episodes=2, strength=5.0, steps=0))
+    trainer.loggers = [log := Recorder()]
+    trainer.fit(256 * 6, progress=False)
+    nll = log.scalars["train/loss/bc_nll"]
+    assert len(nll) == 6 and nll[-1] < 0.5 * nll[0]
+    assert log.scalars["train/schedule/bc_strength"] == [5.0] * 6
+    assert log.scalars["train/imitation/demo_success_rate"][0] == 1.0
+
+
+def test_the_cloning_weight_falls_linearly_over_its_steps_across_stages():
+    trainer = trainer_on("s3", ImitationConfig(enabled=True, episodes=1, strength=0.5, steps=1000))
+    assert [trainer.bc_strength(f) for f in (0, 500, 1000, 5000)] == pytest.approx([0.5, 0.25, 0.0, 0.0])
+    trainer.fit(512, progress=False)
+    assert trainer.bc_loss.strength.item() == pytest.approx(0.5 * (1 - 512 / 1000))
+
+
+def test_a_demonstrator_that_does_not_solve_the_scenario_is_refused_before_training():
+    # The S3 demonstrator walks straight at its goal; in S2-1 blue stands on its goal in the corridor.
+    with pytest.raises(ConfigError, match="converges in 0% .* imitation.min_success=0.9"):
+        trainer_on("s2_1", ImitationConfig(enabled=True, episodes=2))
+
+
+def test_the_imitation_group_composes_and_needs_the_voice_reminder():
+    from inducenav.config import to_objects
+
+    cfg = composed("+experiment=s3_inducement", "imitation=s3_scripted")
+    objs = to_objects(cfg)
+    assert objs["imitation"].enabled and objs["imitation"].steps == 0 and objs["imitation"].strength == 0.5
+    decaying = to_objects(composed("+experiment=s3_inducement", "imitation=s3_scripted", "imitation.steps=1000"))
+    assert decaying["imitation"].steps == 1000
+    assert to_objects(composed("+experiment=s3_inducement"))["imitation"].enabled is False
+    with pytest.raises(ConfigError, match="env.inducement.enabled=false"):
+        to_objects(composed("+experiment=s3_no_inducement", "imitation=s3_scripted"))
