@@ -170,3 +170,31 @@ def test_the_imitation_group_composes_and_needs_the_voice_reminder():
     assert to_objects(composed("+experiment=s3_inducement"))["imitation"].enabled is False
     with pytest.raises(ConfigError, match="env.inducement.enabled=false"):
         to_objects(composed("+experiment=s3_no_inducement", "imitation=s3_scripted"))
+
+
+class KillAt:
+    def __init__(self, frames):
+        self.frames = frames
+
+    def log_scalar(self, name, value, step):
+        if step >= self.frames:
+            raise KeyboardInterrupt
+
+
+def test_a_killed_run_with_imitation_resumes_to_the_same_weights(tmp_path):
+    # The demonstrations are recorded again (the same for a seed) and the demonstration batches
+    # are drawn from the torch RNG the checkpoint holds, so a resumed run ends where a whole one does.
+    imitation = ImitationConfig(enabled=True, episodes=1, strength=0.5, steps=1000)
+    whole = trainer_on("s3", imitation)
+    whole.fit(256 * 3, progress=False)
+    killed = trainer_on("s3", imitation)
+    killed.loggers = [KillAt(256 * 2)]
+    with pytest.raises(KeyboardInterrupt):
+        killed.fit(256 * 3, checkpoint_dir=tmp_path / "c", checkpoint_interval=1, progress=False)
+    resumed = trainer_on("s3", imitation)
+    resumed.fit(256 * 3, checkpoint_dir=tmp_path / "c", resume=tmp_path / "c", progress=False)
+    assert resumed.bc_loss.strength.item() == pytest.approx(whole.bc_loss.strength.item())
+    for (k, a), (_, b) in zip(
+        whole.actor_network.state_dict().items(), resumed.actor_network.state_dict().items(), strict=True
+    ):
+        assert torch.equal(a, b), k
