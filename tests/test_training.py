@@ -6,7 +6,7 @@ import pytest
 import torch
 from torchrl.envs.utils import ExplorationType, set_exploration_type
 
-from inducenav.sim import SimConfig
+from inducenav.sim import ConfigError, SimConfig
 from inducenav.training.config import algo_config, curiosity_config, model_config
 from inducenav.training.trainer import POCATrainer, TrainingDivergedError
 from tests.conftest import room
@@ -193,3 +193,19 @@ def test_the_voice_prior_changes_nothing_where_the_voice_is_masked():
             assert value[-1] != params[0.02][key][-1]
         else:
             torch.testing.assert_close(value, params[0.02][key], rtol=0, atol=0)
+
+
+def test_a_critic_warm_up_leaves_the_actor_as_it_was_then_lets_it_learn():
+    trainer = tiny_trainer(seed=3, critic_warmup_frames=512)
+    actor0 = {k: v.clone() for k, v in trainer.actor_network.state_dict().items() if "normalizer" not in k}
+    critic0 = {k: v.clone() for k, v in trainer.value_model.state_dict().items() if "normalizer" not in k}
+    metrics = trainer.fit(512, progress=False)
+    assert metrics["schedule/critic_warmup"] == 1.0
+    actor = trainer.actor_network.state_dict()
+    assert all(torch.equal(actor[k], v) for k, v in actor0.items())
+    assert any(not torch.equal(trainer.value_model.state_dict()[k], v) for k, v in critic0.items())
+    metrics = trainer.fit(768, progress=False)  # the next iteration starts at 512 frames: the actor learns
+    assert metrics["schedule/critic_warmup"] == 0.0
+    assert any(not torch.equal(trainer.actor_network.state_dict()[k], v) for k, v in actor0.items())
+    with pytest.raises(ConfigError, match="algo.critic_warmup_frames=-1 must be >= 0"):
+        algo_config(critic_warmup_frames=-1).validate(8)

@@ -34,6 +34,7 @@ class AlgoConfig:
     value_coeff: float
     baseline_coeff: float
     max_grad_norm: float
+    critic_warmup_frames: int = 0
 
     def validate(self, num_envs: int) -> None:
         for key in ("learning_rate_schedule", "epsilon_schedule", "beta_schedule"):
@@ -57,6 +58,8 @@ class AlgoConfig:
             )
         if self.max_grad_norm < 0:
             raise ConfigError(f"algo.max_grad_norm={self.max_grad_norm} must be >= 0 (0 disables clipping)")
+        if self.critic_warmup_frames < 0:
+            raise ConfigError(f"algo.critic_warmup_frames={self.critic_warmup_frames} must be >= 0 (0: no warm-up)")
 
 
 @dataclasses.dataclass

@@ -371,6 +371,10 @@ class POCATrainer:
         self.advantage(batch)
         metrics = self._batch_metrics(batch)
 
+        # A warm-up trains the critic on the current policy's data before the policy moves: from a
+        # cloned actor, advantages from an untrained critic would push it off what it was taught.
+        warming_up = self.counters["frames"] < algo.critic_warmup_frames
+        metrics["schedule/critic_warmup"] = float(warming_up)
         buffer.empty()
         buffer.extend(batch.reshape(-1))
         sums: dict[str, float] = {}
@@ -379,7 +383,9 @@ class POCATrainer:
             for minibatch in buffer:
                 losses = self.loss(minibatch)
                 terms = {k: v for k, v in losses.items() if k.startswith("loss_")}
-                if self.bc_loss is not None:
+                if warming_up:
+                    terms = {k: v for k, v in terms.items() if k in ("loss_value", "loss_baseline")}
+                if self.bc_loss is not None and not warming_up:
                     bc = self.bc_loss(self.demo_buffer.sample())
                     terms["loss_bc"] = bc["loss_bc"]
                     for key in ("bc_nll", "bc_accuracy"):
