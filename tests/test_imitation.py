@@ -15,6 +15,7 @@ from inducenav.training.config import ImitationConfig, algo_config, curiosity_co
 from inducenav.training.demonstrations import record_demonstrations
 from inducenav.training.trainer import POCATrainer
 from tests.test_config import composed
+from tests.test_training import KillAt
 
 SMALL_MODEL = {
     "actor": {"hidden_units": 32, "num_layers": 2, "hyper_units": 8},
@@ -170,15 +171,6 @@ def test_the_imitation_group_composes_and_needs_the_voice_reminder():
     assert to_objects(composed("+experiment=s3_inducement"))["imitation"].enabled is False
     with pytest.raises(ConfigError, match="env.inducement.enabled=false"):
         to_objects(composed("+experiment=s3_no_inducement", "imitation=s3_scripted"))
-
-
-class KillAt:
-    def __init__(self, frames):
-        self.frames = frames
-
-    def log_scalar(self, name, value, step):
-        if step >= self.frames:
-            raise KeyboardInterrupt
 
 
 def test_a_killed_run_with_imitation_resumes_to_the_same_weights(tmp_path):
