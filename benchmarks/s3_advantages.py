@@ -81,6 +81,10 @@ def main() -> None:
     group("blockers while called, any other move", blockers & inducee & (linear != BACKWARD))
     group("blockers not called, no move", blockers & ~inducee & (linear == 0))
     group("blockers not called, moving", blockers & ~inducee & (linear != 0))
+    voice = action[..., 2] == 1
+    group("target pressing the voice reminder", target & voice)
+    group("blockers pressing the voice reminder", blockers & voice)
+    group("blockers not pressing it", blockers & ~voice)
     print(f"{run_dir}: {args.envs} set-spawn episodes, success {100 * success:.1f}%")
     print("| agent-steps | n | mean normalised advantage | standard error |")
     print("|---|---:|---:|---:|")
