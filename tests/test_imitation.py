@@ -190,3 +190,13 @@ def test_a_killed_run_with_imitation_resumes_to_the_same_weights(tmp_path):
         whole.actor_network.state_dict().items(), resumed.actor_network.state_dict().items(), strict=True
     ):
         assert torch.equal(a, b), k
+
+
+def test_demonstrated_choices_the_mask_forbids_are_left_out():
+    # With the voice masked while a press would do nothing, the target's presses after its call
+    # (6 of its 7 in the calling metre) are forbidden choices: those agent-steps are dropped.
+    config = SimConfig.default(inducement={"mask_unavailable": True})
+    demos = record_demonstrations("s3", config, "s3_scripted", episodes=2)
+    assert demos.dropped_masked == 2 * 6 and demos.samples.numel() == 2 * (300 * 3 - 6)
+    assert int((demos.samples.get(("agents", "action"))[..., 2] == 1).sum()) == 2
+    assert demos.success_rate == 1.0

@@ -29,6 +29,9 @@ class InducingTarget:
     """Agent 0 walks straight at its goal, calls at `call_distance` from it, waits `wait` seconds
     and walks on; the other agents act as `others` decides (standing still if None).
 
+    With `stop_to_call=False` it walks on through the step it calls in; with `call_zone > 0` it
+    keeps pressing while it walks the next `call_zone` metres (a press during the event or the
+    cooldown does nothing), so that a demonstration shows the call as a stretch of states.
     It steers by the world's true heading and goal (turning whenever it is more than
     `heading_tolerance` radians off the straight line), so it suits layouts whose straight line
     from spawn to goal is the way through (S3's set spawn: the door is on the line). It reads
@@ -114,10 +117,11 @@ class SteppingAsideBlockers:
         near = np.linalg.norm(w.pos[:, None, :, :] - w.goal[:, :, None, :], axis=-1) < self.clearance
         near &= w.alive[:, None, :] & ~np.eye(w.n_agents, dtype=bool)[None]
         ahead = (to_goal * np.stack([np.cos(w.heading), np.sin(w.heading)], axis=-1)).sum(-1) >= 0
-        walk_back = ~w.inducee() & off_goal & ~near.any(-1)
+        called = w.inducee()
+        walk_back = ~called & off_goal & ~near.any(-1)
         action = np.zeros((w.num_envs, w.n_agents, 3), dtype=np.int64)
         homeward = np.where(ahead, FORWARD, BACKWARD)
-        action[..., 0] = np.where(w.inducee(), BACKWARD, np.where(walk_back, homeward, NO_MOVE))
+        action[..., 0] = np.where(called, BACKWARD, np.where(walk_back, homeward, NO_MOVE))
         action[:, 0] = 0
         return action
 
