@@ -118,6 +118,14 @@ def test_poca_advantage_module_end_to_end():
     torch.testing.assert_close(torch.stack([a[0, 0], a[0, 1], a[1, 0], a[1, 1], a[2, 0]]), expected)
     assert a[2, 1] == 0
     torch.testing.assert_close(td["state_value"], value)
+    # The other normalisations: divide only (each advantage keeps its sign), or leave them raw.
+    for normalization, want in (("std", raw / raw.std(unbiased=False)), ("none", raw)):
+        td = batch(alive, next_alive, reward, group, no, no)
+        POCAAdvantage(FixedValues(value, v_next, baseline), [GAMMA], LMBDA, normalization=normalization)(td)
+        a = td["agents", "advantage"][0, ..., 0]
+        torch.testing.assert_close(torch.stack([a[0, 0], a[0, 1], a[1, 0], a[1, 1], a[2, 0]]), want)
+    with pytest.raises(ValueError, match="'median' is not allowed"):
+        POCAAdvantage(FixedValues(value, v_next, baseline), [GAMMA], LMBDA, normalization="median")
 
 
 def test_two_streams_average_and_curiosity_ignores_termination():

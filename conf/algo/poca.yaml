@@ -14,4 +14,5 @@ minibatch_size: 256         # env-steps per minibatch (ML-Agents batch_size 1024
 value_coeff: 0.5
 baseline_coeff: 0.25
 max_grad_norm: 0.0          # 0 = no clipping, as ML-Agents
+advantage_normalization: mean_std   # mean_std (ML-Agents: subtract the batch mean, divide by the std) | std (divide only: keeps each advantage's sign) | none
 critic_warmup_frames: 0     # learner env-steps during which only the critic (and curiosity) learn: for starting from a cloned actor with an untrained critic (0: none, as ML-Agents)

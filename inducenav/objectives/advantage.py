@@ -33,6 +33,9 @@ VALUE_TARGET_KEY = ("agents", "value_target")
 BASELINE_KEY = ("agents", "baseline")
 STATE_VALUE_KEY = "state_value"
 INTRINSIC_KEY = ("agents", "intrinsic_reward")
+#: How advantages are normalised over a batch's live agent-steps: ML-Agents subtracts the mean and
+#: divides by the standard deviation; "std" only divides (keeps each advantage's sign); "none".
+ADVANTAGE_NORMALIZATIONS = ("mean_std", "std", "none")
 
 
 def team_reward(individual: torch.Tensor, group: torch.Tensor, alive: torch.Tensor) -> torch.Tensor:
@@ -81,8 +84,14 @@ class POCAAdvantage(nn.Module):
         lmbda: float,
         ignore_done: Sequence[bool] | None = None,
         intrinsic=None,
+        normalization: str = "mean_std",
     ) -> None:
         super().__init__()
+        if normalization not in ADVANTAGE_NORMALIZATIONS:
+            raise ValueError(
+                f"advantage normalization {normalization!r} is not allowed: one of {ADVANTAGE_NORMALIZATIONS}"
+            )
+        self.normalization = normalization
         self.value_model = value_model
         self.gammas = tuple(gammas)
         self.lmbda = lmbda
@@ -126,7 +135,9 @@ class POCAAdvantage(nn.Module):
         returns = torch.stack(returns, dim=-1)  # [E, T, N, S]
         advantage = (returns - baseline).mean(-1)  # [E, T, N]
         live = advantage[alive]
-        advantage = (advantage - live.mean()) / (live.std(unbiased=False) + 1e-10) if live.numel() > 1 else advantage
+        if live.numel() > 1 and self.normalization != "none":
+            shift = live.mean() if self.normalization == "mean_std" else 0.0
+            advantage = (advantage - shift) / (live.std(unbiased=False) + 1e-10)
         advantage = torch.where(alive, advantage, torch.zeros_like(advantage))
 
         td.set(STATE_VALUE_KEY, value)

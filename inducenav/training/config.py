@@ -35,8 +35,16 @@ class AlgoConfig:
     baseline_coeff: float
     max_grad_norm: float
     critic_warmup_frames: int = 0
+    advantage_normalization: str = "mean_std"
 
     def validate(self, num_envs: int) -> None:
+        from inducenav.objectives.advantage import ADVANTAGE_NORMALIZATIONS
+
+        if self.advantage_normalization not in ADVANTAGE_NORMALIZATIONS:
+            raise ConfigError(
+                f"algo.advantage_normalization={self.advantage_normalization!r} is not allowed: "
+                f"one of {ADVANTAGE_NORMALIZATIONS}"
+            )
         for key in ("learning_rate_schedule", "epsilon_schedule", "beta_schedule"):
             if getattr(self, key) not in SCHEDULES:
                 raise ConfigError(f"algo.{key}={getattr(self, key)!r} is not allowed: one of {SCHEDULES}")

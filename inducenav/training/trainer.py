@@ -179,6 +179,7 @@ class POCATrainer:
             algo.lmbda,
             ignore_done=[False, True][: len(gammas)],  # curiosity always bootstraps (ML-Agents)
             intrinsic=self._intrinsic_reward if curiosity.enabled else None,
+            normalization=algo.advantage_normalization,
         )
         self.imitation = imitation if imitation is not None and imitation.enabled else None
         self.demonstrations, self.bc_loss, self.demo_buffer = None, None, None
