@@ -1,6 +1,6 @@
 """Which way does MA-POCA push a working S3 policy? Its advantages on that policy's own episodes.
 
-    python benchmarks/s3_advantages.py RUN [--envs 64] [--seed 5]
+    python benchmarks/s3_advantages.py RUN_OR_CHECKPOINT [--envs 64] [--seed 5]
 
 Loads a run's (or checkpoint's) actor and critic, collects one full-length set-spawn episode in
 each of `--envs` environments with the actor, and computes the POCA advantages exactly as the
@@ -16,13 +16,12 @@ the whole run (the actor frozen).
 from __future__ import annotations
 
 import argparse
-from pathlib import Path
 
 import numpy as np
 import torch
 from torchrl.envs.utils import ExplorationType, set_exploration_type
 
-from inducenav.experiment import build_trainer, find_run_dir, load_run_config
+from inducenav.experiment import load_trainer
 from inducenav.objectives.advantage import ADVANTAGE_KEY
 
 FORWARD, BACKWARD = 1, 2
@@ -34,12 +33,7 @@ def main() -> None:
     parser.add_argument("--envs", type=int, default=64)
     parser.add_argument("--seed", type=int, default=5)
     args = parser.parse_args()
-    run_dir = find_run_dir(Path(args.run))
-    trainer, objs = build_trainer(load_run_config(run_dir))
-    for stage in ("stage2", "stage1"):
-        if (run_dir / stage / "checkpoints").is_dir():
-            trainer.load(run_dir / stage / "checkpoints")
-            break
+    trainer, objs, run_dir = load_trainer(args.run)
     env = trainer.make_env(objs["env"].replace(spawn="set"), num_envs=args.envs, seed=args.seed)
     xs: list[np.ndarray] = []
 

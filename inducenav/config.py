@@ -110,13 +110,7 @@ def to_objects(cfg: DictConfig) -> dict[str, Any]:
     imitation = OmegaConf.to_object(cfg.imitation)
     budget = OmegaConf.to_object(cfg.budget)
     protocol = OmegaConf.to_object(cfg.protocol)
-    validate(cfg, env, algo, model, curiosity, budget, protocol)
-    imitation.validate()
-    if imitation.enabled and not env.inducement.enabled:
-        raise ConfigError(
-            f"imitation.demonstrator={imitation.demonstrator!r} calls with the voice reminder, but "
-            "env.inducement.enabled=false masks it; use imitation=off for experiments without inducement"
-        )
+    validate(cfg, env, algo, model, curiosity, imitation, budget, protocol)
     return {
         "env": env,
         "algo": algo,
@@ -140,7 +134,7 @@ def scenario_source(cfg: DictConfig):
     return layout
 
 
-def validate(cfg, env, algo, model, curiosity, budget, protocol) -> None:
+def validate(cfg, env, algo, model, curiosity, imitation, budget, protocol) -> None:
     """Semantic checks, each naming the key, the value and what is allowed."""
     from inducenav.sim.scenario import load_scenario
 
@@ -148,6 +142,12 @@ def validate(cfg, env, algo, model, curiosity, budget, protocol) -> None:
     algo.validate(budget.num_envs)
     model.validate()
     curiosity.validate()
+    imitation.validate()
+    if imitation.enabled and not env.inducement.enabled:
+        raise ConfigError(
+            f"imitation.demonstrator={imitation.demonstrator!r} calls with the voice reminder, but "
+            "env.inducement.enabled=false masks it; use imitation=off for experiments without inducement"
+        )
     if protocol.stage1_spawn not in SPAWN_VARIANTS:
         raise ConfigError(f"protocol.stage1_spawn={protocol.stage1_spawn!r} is not allowed: one of {SPAWN_VARIANTS}")
     for key in ("num_envs", "stage1_frames", "test_episodes", "checkpoint_interval"):

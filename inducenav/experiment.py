@@ -255,9 +255,9 @@ def find_run_dir(path: Path) -> Path:
     raise FileNotFoundError(f"{str(path)!r} is not inside a run folder (no config.yaml found above it)")
 
 
-def load_policy(path: str | Path):
-    """`(policy, scenario, set-spawn env config, run dir)` of a run folder or one of its
-    checkpoints: the newest checkpoint of the last stage that has one, unless one is given."""
+def load_trainer(path: str | Path):
+    """`(trainer, objs, run dir)` of a run folder or one of its checkpoints, networks restored:
+    the newest checkpoint of the last stage that has one, unless one is given."""
     path = Path(path)
     run_dir = find_run_dir(path)
     cfg = load_run_config(run_dir)
@@ -271,4 +271,11 @@ def load_policy(path: str | Path):
             raise FileNotFoundError(f"run folder {str(run_dir)!r} has no checkpoint yet")
     else:
         trainer.load(path)
+    return trainer, objs, run_dir
+
+
+def load_policy(path: str | Path):
+    """`(policy, scenario, set-spawn env config, run dir)` of a run folder or one of its
+    checkpoints (see `load_trainer`)."""
+    trainer, objs, run_dir = load_trainer(path)
     return trainer.policy, objs["scenario"], objs["env"].replace(spawn="set"), run_dir

@@ -4,7 +4,7 @@ enabled: false
 demonstrator: s3_scripted   # a name in inducenav.evaluation.scripted.DEMONSTRATORS
 episodes: 16                # demonstration episodes recorded on the set spawn before training
 noise: 0.0                  # chance per agent-step that a random motion is executed (the sample keeps the demonstrator's choice)
-strength: 0.5               # weight of the imitation loss (ML-Agents' typical 0.1-0.5)
+strength: 0.5               # weight of the imitation loss
 steps: 0                    # env-steps over which the strength falls linearly to 0 (0: constant)
 batch_size: 256             # demonstration agent-steps per minibatch
 min_success: 0.9            # refuse demonstrations whose own episodes converge less often than this
