@@ -209,3 +209,22 @@ def test_a_critic_warm_up_leaves_the_actor_as_it_was_then_lets_it_learn():
     assert any(not torch.equal(trainer.actor_network.state_dict()[k], v) for k, v in actor0.items())
     with pytest.raises(ConfigError, match="algo.critic_warmup_frames=-1 must be >= 0"):
         algo_config(critic_warmup_frames=-1).validate(8)
+
+
+def test_a_kl_limit_stops_the_actor_for_the_rest_of_the_iteration_but_not_the_critic():
+    steps_per_iteration = 3 * (256 // 64)  # epochs x minibatches
+    free = tiny_trainer(seed=4).fit(256, progress=False)
+    assert free["loss/actor_steps"] == steps_per_iteration
+
+    trainer = tiny_trainer(seed=4, target_kl=1e-6)  # passed after the first step at the latest
+    critic0 = {k: v.clone() for k, v in trainer.value_model.state_dict().items() if "normalizer" not in k}
+    metrics = trainer.fit(256, progress=False)
+    assert 0 <= metrics["loss/actor_steps"] <= 1
+    assert trainer.counters["updates"] == steps_per_iteration  # the critic took every step
+    assert any(not torch.equal(trainer.value_model.state_dict()[k], v) for k, v in critic0.items())
+    # A limit never reached changes nothing.
+    loose = tiny_trainer(seed=4, target_kl=10.0).fit(256, progress=False)
+    assert loose["loss/actor_steps"] == steps_per_iteration
+    assert loose["loss/kl_approx"] == pytest.approx(free["loss/kl_approx"])
+    with pytest.raises(ConfigError, match="algo.target_kl=-0.1 must be >= 0"):
+        algo_config(target_kl=-0.1).validate(8)

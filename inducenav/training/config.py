@@ -36,6 +36,7 @@ class AlgoConfig:
     max_grad_norm: float
     critic_warmup_frames: int = 0
     advantage_normalization: str = "mean_std"
+    target_kl: float = 0.0
 
     def validate(self, num_envs: int) -> None:
         from inducenav.objectives.advantage import ADVANTAGE_NORMALIZATIONS
@@ -68,6 +69,8 @@ class AlgoConfig:
             raise ConfigError(f"algo.max_grad_norm={self.max_grad_norm} must be >= 0 (0 disables clipping)")
         if self.critic_warmup_frames < 0:
             raise ConfigError(f"algo.critic_warmup_frames={self.critic_warmup_frames} must be >= 0 (0: no warm-up)")
+        if self.target_kl < 0:
+            raise ConfigError(f"algo.target_kl={self.target_kl} must be >= 0 (0: no limit)")
 
 
 @dataclasses.dataclass

@@ -380,13 +380,22 @@ class POCATrainer:
         buffer.extend(batch.reshape(-1))
         sums: dict[str, float] = {}
         steps = 0
+        # A KL limit (SB3's `target_kl`, checked before each step) bounds how far one iteration moves
+        # the policy: Adam takes steps of about the learning rate whatever the gradient's size, which
+        # can carry a near-deterministic policy far from the one that collected the batch.
+        actor_frozen = warming_up
+        actor_steps = 0
         for _epoch in range(algo.num_epochs):
             for minibatch in buffer:
                 losses = self.loss(minibatch)
+                if algo.target_kl > 0 and not actor_frozen and float(losses["kl_approx"]) > 1.5 * algo.target_kl:
+                    actor_frozen = True
                 terms = {k: v for k, v in losses.items() if k.startswith("loss_")}
-                if warming_up:
+                if actor_frozen:
                     terms = {k: v for k, v in terms.items() if k in ("loss_value", "loss_baseline")}
-                if self.bc_loss is not None and not warming_up:
+                else:
+                    actor_steps += 1
+                if self.bc_loss is not None and not actor_frozen:
                     bc = self.bc_loss(self.demo_buffer.sample())
                     terms["loss_bc"] = bc["loss_bc"]
                     for key in ("bc_nll", "bc_accuracy"):
@@ -416,6 +425,7 @@ class POCATrainer:
                 steps += 1
         self.counters["updates"] += steps
         metrics.update({f"loss/{k}": v / max(steps, 1) for k, v in sums.items()})
+        metrics["loss/actor_steps"] = float(actor_steps)
         return metrics
 
     def _icm_loss(self, minibatch: TensorDictBase) -> dict[str, torch.Tensor]:
