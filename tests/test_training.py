@@ -228,3 +228,46 @@ def test_a_kl_limit_stops_the_actor_for_the_rest_of_the_iteration_but_not_the_cr
     assert loose["loss/kl_approx"] == pytest.approx(free["loss/kl_approx"])
     with pytest.raises(ConfigError, match="algo.target_kl=-0.1 must be >= 0"):
         algo_config(target_kl=-0.1).validate(8)
+
+
+def test_only_full_length_episodes_count_when_staggering_cut_some_short():
+    from tensordict import TensorDict
+
+    from inducenav.training.trainer import full_length_episodes
+
+    config = SimConfig.default(episode_length=4.0)  # 40 steps of 0.1 s
+    # env 0: cut short at 1.7 s; env 1: ran the full 4 s; env 2: everyone crashed at 2.2 s; env 3: running
+    batch = TensorDict(
+        {
+            "next": {
+                "done": torch.tensor([[True], [True], [True], [False]]),
+                "truncated": torch.tensor([[True], [True], [False], [False]]),
+                "episode": {"episode_time": torch.tensor([1.7, 4.0, 2.2, 0.0])},
+            }
+        },
+        batch_size=[4],
+    )
+    assert full_length_episodes(batch, config).tolist() == [False, True, True, False]
+
+
+def test_a_staggered_run_resumes_to_the_bit_without_staggering_again(tmp_path):
+    whole = tiny_trainer(seed=6, stagger_episodes=True)
+    whole.fit(256 * 4, progress=False)
+    killed = tiny_trainer(seed=6, stagger_episodes=True)
+    killed.loggers = [KillAt(256 * 2)]
+    with pytest.raises(KeyboardInterrupt):
+        killed.fit(256 * 4, checkpoint_dir=tmp_path / "c", checkpoint_interval=1, progress=False)
+    resumed = tiny_trainer(seed=6, stagger_episodes=True)
+    resumed.fit(256 * 4, checkpoint_dir=tmp_path / "c", resume=tmp_path / "c", progress=False)
+    assert resumed.counters == whole.counters
+    # 128 steps per environment of 40-step episodes: 3 full ones each without staggering; with it the
+    # first is cut short, so 2 or 3 full ones end (3 only where the cut came within the first 8 steps).
+    assert 2 * 8 <= whole.counters["episodes"] < 3 * 8
+    for name, module in whole.modules().items():
+        for (k, a), (_, b) in zip(
+            module.state_dict().items(), resumed.modules()[name].state_dict().items(), strict=True
+        ):
+            assert torch.equal(a, b), f"{name}.{k}"
+    unstaggered = tiny_trainer(seed=6)
+    unstaggered.fit(256 * 4, progress=False)
+    assert unstaggered.counters["episodes"] == 3 * 8

@@ -306,3 +306,31 @@ def test_goal_progress_shaping_is_off_by_default_and_a_crash_earns_only_its_pena
     rewards = [w.step(act(w, linear=1)).reward[0, 0] for _ in range(12)]
     np.testing.assert_allclose(rewards[:11], 0.014)
     assert rewards[11] == pytest.approx(-1.0)  # the crash step: the penalty, no progress
+
+
+def test_stagger_cuts_each_running_episode_at_its_drawn_step_then_the_next_runs_full_length():
+    world = World("s1", SimConfig.default(episode_length=2.0), num_envs=64, seed=0)  # 20 steps
+    world.stagger(np.random.default_rng(1))
+    limits = world.episode_limit.copy()
+    assert limits.min() >= 1 and limits.max() <= world.max_steps and len(np.unique(limits)) > 10
+    standing = np.zeros((64, world.n_agents, 3), dtype=np.int64)  # on the circle, nobody moves: no crash
+    first_end = np.full(64, -1)
+    for step in range(1, 2 * world.max_steps + 1):
+        result = world.step(standing)
+        assert not result.terminated.any()
+        first_end = np.where(result.truncated & (first_end < 0), step, first_end)
+        if step == world.max_steps:
+            np.testing.assert_array_equal(first_end, limits)  # each cut where it was drawn, none later
+            assert (world.episode_limit[limits < world.max_steps] == world.max_steps).all()
+        world.reset(result.truncated)
+    # the episodes after the first run the full 20 steps: the second ends 20 steps after the first
+    assert (world.t == (2 * world.max_steps - limits) % world.max_steps).all()
+
+
+def test_a_state_saved_before_staggering_existed_loads_with_full_length_episodes():
+    world = World("s1", num_envs=4)
+    world.stagger(np.random.default_rng(0))
+    state = world.state_dict()
+    del state["arrays"]["episode_limit"]
+    world.load_state_dict(state)
+    assert (world.episode_limit == world.max_steps).all()

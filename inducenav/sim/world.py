@@ -107,6 +107,7 @@ class World:
         self.alive = np.ones((B, N), dtype=bool)
         self.crashed = np.zeros((B, N), dtype=bool)
         self.t = np.zeros(B, dtype=np.int64)
+        self.episode_limit = np.full(B, self.max_steps, dtype=np.int64)  # steps; shorter only when staggered
         # Inducement: one event slot per inducer (the cooldown outlasts an event).
         self.event_steps_left = np.zeros((B, N), dtype=np.int64)
         self.event_recipients = np.zeros((B, N, N), dtype=bool)
@@ -148,7 +149,9 @@ class World:
 
     def load_state_dict(self, state: dict[str, Any]) -> None:
         """Restore what `state_dict` saved; the world must have the same scenario shape and `num_envs`."""
-        arrays = state["arrays"]
+        arrays = dict(state["arrays"])
+        # Saved before staggering existed: every episode ran to the full length.
+        arrays.setdefault("episode_limit", np.full(self.num_envs, self.max_steps, dtype=np.int64))
         if set(arrays) != set(self._state_names):
             raise ValueError(f"world state has arrays {sorted(arrays)}, this world needs {sorted(self._state_names)}")
         for name in self._state_names:
@@ -181,6 +184,7 @@ class World:
             self.alive[idx] = True
             self.crashed[idx] = False
             self.t[idx] = 0
+            self.episode_limit[idx] = self.max_steps
             self.event_steps_left[idx] = 0
             self.event_recipients[idx] = False
             self.steps_since_reminder[idx] = self.cooldown_steps  # a reminder is available at once
@@ -270,6 +274,13 @@ class World:
             ok &= ~geometry.boxes_overlap_boxes(centers, heads, self.half_extents)[..., -1, :].any(-1)
         return ok
 
+    def stagger(self, rng: np.random.Generator) -> None:
+        """Cut every running episode short at a random step, uniform between its next step and the
+        full length; episodes after it run the full length. Why: environments reset together run in
+        lockstep, so every batch of a few steps per environment would hold one moment of the episode
+        (the same 3.2 s of every episode); staggered once, they spread over the whole episode."""
+        self.episode_limit = rng.integers(self.t + 1, self.max_steps + 1).astype(np.int64)
+
     # ------------------------------------------------------------------ step
     def step(self, actions: np.ndarray) -> StepResult:
         """Advance every environment by `dt` with integer actions `[num_envs, n_agents, 3]`."""
@@ -278,7 +289,7 @@ class World:
             raise ValueError(f"actions must have shape {(self.num_envs, self.n_agents, 3)}, got {actions.shape}")
         if (actions < 0).any() or (actions >= np.array(ACTION_NVEC)).any():
             raise ValueError(f"actions out of range: each branch must lie in [0, {ACTION_NVEC})")
-        if (self.t >= self.max_steps).any() or (~self.alive.any(-1)).any():
+        if (self.t >= self.episode_limit).any() or (~self.alive.any(-1)).any():
             raise RuntimeError("step() on an environment whose episode ended: reset it first")
         c = self.config
         rewards = c.rewards
@@ -320,7 +331,7 @@ class World:
         self.group_return += group_reward
 
         terminated = ~self.alive.any(-1)
-        truncated = (self.t >= self.max_steps) & ~terminated
+        truncated = (self.t >= self.episode_limit) & ~terminated
         ended = terminated | truncated
         return StepResult(
             observation=self.observe(),

@@ -37,6 +37,7 @@ class AlgoConfig:
     critic_warmup_frames: int = 0
     advantage_normalization: str = "mean_std"
     target_kl: float = 0.0
+    stagger_episodes: bool = False
 
     def validate(self, num_envs: int) -> None:
         from inducenav.objectives.advantage import ADVANTAGE_NORMALIZATIONS

@@ -18,6 +18,7 @@ from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
+import numpy as np
 import torch
 from tensordict import TensorDictBase
 from torchrl.checkpoint import Checkpoint, GlobalRNGState, RunCheckpointer, resolve_checkpoint_path
@@ -72,6 +73,20 @@ class EnvironmentState:
 
 class TrainingDivergedError(RuntimeError):
     """A loss or a gradient became NaN or infinite; the run stops, its last checkpoint stays."""
+
+
+STAGGER_STREAM = 0x57A6  # keeps the staggering draws apart from every other use of the run's seed
+
+
+def full_length_episodes(batch: TensorDictBase, config: SimConfig) -> torch.Tensor:
+    """`[num_envs, T]` bool: episodes that ended here and ran under the full time limit. A truncation
+    before the full length is an episode `World.stagger` cut short; those neither count toward a
+    stage's episode budget nor enter the logged episode statistics (they would read as failures)."""
+    done = batch.get(("next", "done")).squeeze(-1)
+    truncated = batch.get(("next", "truncated")).squeeze(-1)
+    episode_time = batch.get(("next", "episode", "episode_time"))
+    cut_short = truncated & (episode_time < config.episode_length - config.dt / 2)
+    return done & ~cut_short
 
 
 def observation_dim(config: SimConfig) -> int:
@@ -308,8 +323,9 @@ class POCATrainer:
         # A resumed run continues its saved episodes; an old checkpoint without them gets fresh ones
         # from a seed that differs per iteration (so no spawn sequence repeats).
         env = self.make_env(env_config, seed=self.seed + stage_state["iterations"])
+        resumed_episodes = env_state.restored is not None
         env_state.attach(env)
-        collector = Collector(
+        collector = Collector(  # resets the environments (a restored state continues instead)
             env,
             self.policy,
             frames_per_batch=algo.frames_per_batch,
@@ -317,6 +333,9 @@ class POCATrainer:
             device=self.device,
             auto_register_policy_transforms=False,  # the policy is stateless (no recurrent state)
         )
+        if algo.stagger_episodes and not resumed_episodes:
+            # Restored episodes keep the limits they were saved with.
+            env.world.stagger(np.random.default_rng([self.seed, stage_state["iterations"], STAGGER_STREAM]))
         buffer = TensorDictReplayBuffer(
             storage=LazyTensorStorage(algo.frames_per_batch, device=self.device),
             sampler=SamplerWithoutReplacement(drop_last=True),
@@ -330,12 +349,12 @@ class POCATrainer:
         try:
             for batch in collector:
                 start = time.perf_counter()
-                metrics = self._update(batch, buffer, self.counters["iterations"])
+                metrics = self._update(batch, buffer, self.counters["iterations"], env.world.config)
                 end = time.perf_counter()
                 metrics["time/collect_s"], metrics["time/update_s"] = start - ready, end - start
                 metrics["time/env_steps_per_s"] = batch.numel() / max(end - ready, 1e-9)
                 frames = batch.numel()
-                episodes = int(batch.get(("next", "done")).sum())
+                episodes = int(full_length_episodes(batch, env.world.config).sum())
                 for counters in (self.counters, stage_state):
                     counters["frames"] += frames
                     counters["episodes"] += episodes
@@ -361,8 +380,11 @@ class POCATrainer:
         runner.save(stage_state["iterations"], force=True)
         return metrics
 
-    def _update(self, batch: TensorDictBase, buffer: TensorDictReplayBuffer, iteration: int) -> dict[str, float]:
-        """One iteration's learning from a collected batch `[num_envs, T]`."""
+    def _update(
+        self, batch: TensorDictBase, buffer: TensorDictReplayBuffer, iteration: int, config: SimConfig | None = None
+    ) -> dict[str, float]:
+        """One iteration's learning from a collected batch `[num_envs, T]` (collected under `config`: its
+        episodes cut short by staggering stay out of the logged statistics)."""
         algo = self.algo
         alive = batch.get(("agents", "alive")).squeeze(-1)
         obs = batch.get(("agents", "observation"))
@@ -370,7 +392,7 @@ class POCATrainer:
         self.actor_network.normalizer.update(flat, alive)
         self.value_model.normalizer.update(flat, alive)
         self.advantage(batch)
-        metrics = self._batch_metrics(batch)
+        metrics = self._batch_metrics(batch, config)
 
         # A warm-up trains the critic on the current policy's data before the policy moves: from a
         # cloned actor, advantages from an untrained critic would push it off what it was taught.
@@ -456,7 +478,7 @@ class POCATrainer:
                     )
 
     @torch.no_grad()
-    def _batch_metrics(self, batch: TensorDictBase) -> dict[str, float]:
+    def _batch_metrics(self, batch: TensorDictBase, config: SimConfig | None = None) -> dict[str, float]:
         alive = batch.get(("agents", "alive")).squeeze(-1)
         done = batch.get(("next", "done")).squeeze(-1)
         target = batch.get(VALUE_TARGET_KEY)[..., 0]
@@ -481,6 +503,8 @@ class POCATrainer:
             out["reward/curiosity"] = float(batch.get(INTRINSIC_KEY).squeeze(-1)[alive].mean())
             out["value/curiosity"] = float(batch.get("state_value")[..., 1].mean())
             out["return/curiosity"] = float(batch.get(VALUE_TARGET_KEY)[..., 1][alive].mean())
+        if config is not None:
+            done = full_length_episodes(batch, config)  # not those staggering cut short
         if done.any():
             ep = batch.get(("next", "episode"))[done]
             agent_ep = batch.get(("next", "agents", "episode"))[done]
