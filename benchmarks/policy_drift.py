@@ -59,6 +59,7 @@ def first_iteration_steps(trainer, env_config, seed: int) -> list[tuple[int, flo
     states = {name: {k: v.clone() for k, v in m.state_dict().items()} for name, m in trainer.modules().items()}
     optimizer_state = copy.deepcopy(trainer.optimizer.state_dict())  # Adam updates its state in place
     algo = trainer.algo
+    trainer.apply_schedules(trainer.schedules(algo.frames_per_batch), 0)  # a stage's first values, as `fit` sets
     env = trainer.make_env(env_config, seed=seed)
     collector = Collector(
         env,
