@@ -25,6 +25,7 @@ from typing import Any
 import numpy as np
 import torch
 from omegaconf import DictConfig, OmegaConf
+from torchrl.checkpoint import CheckpointError
 
 from inducenav.config import InduceNavConfig, to_objects
 from inducenav.sim.config import ConfigError
@@ -200,7 +201,15 @@ def run_experiment(cfg: DictConfig, run_dir: str | Path) -> float:
                 last_checkpoints = checkpoints
                 continue
             if last_checkpoints is not None and not _has_checkpoint(checkpoints):
-                trainer.load(last_checkpoints)  # start from the end of the previous stage
+                try:
+                    trainer.load(last_checkpoints)  # start from the end of the previous stage
+                except CheckpointError as error:
+                    if last_checkpoints is not init:
+                        raise
+                    raise ConfigError(
+                        f"init_from={cfg.init_from!r} cannot start this run: {error}. The source must have "
+                        "this run's networks and optimiser: the same model.* sizes and curiosity on or off alike"
+                    ) from error
             start = time.perf_counter()
             metrics = trainer.fit(
                 frames,

@@ -131,6 +131,12 @@ def test_init_from_starts_the_first_stage_from_another_runs_weights(smoke_run, t
     with pytest.raises(ConfigError, match=r"init_from='.*nowhere': no checkpoints there"):
         run_experiment(composed("+experiment=s3_inducement", f"init_from={tmp_path / 'nowhere'}"), tmp_path / "bad")
     assert not (tmp_path / "bad").exists()  # refused before anything is written
+    # A source with other networks (here: with the curiosity module this run lacks) is refused by name.
+    with pytest.raises(ConfigError, match=r"init_from='.*' cannot start this run: .*curiosity on or off alike"):
+        run_experiment(
+            composed("+experiment=s3_inducement", f"init_from={run_dir}", "curiosity=off"), tmp_path / "other"
+        )
+    assert not (tmp_path / "other" / "stage1" / "result.json").exists()
     source = json.loads((run_dir / "stage2" / "result.json").read_text())["counters"]
     monkeypatch.chdir(run_dir.parent)  # a relative source, resolved from here
     run_experiment(
