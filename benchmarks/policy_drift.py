@@ -54,8 +54,6 @@ def first_iteration_steps(trainer, env_config, seed: int) -> list[tuple[int, flo
     from torchrl.data import LazyTensorStorage, TensorDictReplayBuffer
     from torchrl.data.replay_buffers.samplers import SamplerWithoutReplacement
 
-    from inducenav.models.actor import flatten_observation
-
     states = {name: {k: v.clone() for k, v in m.state_dict().items()} for name, m in trainer.modules().items()}
     optimizer_state = copy.deepcopy(trainer.optimizer.state_dict())  # Adam updates its state in place
     algo = trainer.algo
@@ -70,12 +68,7 @@ def first_iteration_steps(trainer, env_config, seed: int) -> list[tuple[int, flo
     )
     batch = next(iter(collector))
     collector.shutdown()
-    alive = batch.get(("agents", "alive")).squeeze(-1)
-    obs = batch.get(("agents", "observation"))
-    flat = flatten_observation(obs["rays"], obs["goal"], obs["status"])
-    trainer.actor_network.normalizer.update(flat, alive)
-    trainer.value_model.normalizer.update(flat, alive)
-    trainer.advantage(batch)
+    trainer.prepare_batch(batch)
     buffer = TensorDictReplayBuffer(
         storage=LazyTensorStorage(algo.frames_per_batch),
         sampler=SamplerWithoutReplacement(drop_last=True),

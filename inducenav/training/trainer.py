@@ -380,18 +380,23 @@ class POCATrainer:
         runner.save(stage_state["iterations"], force=True)
         return metrics
 
-    def _update(
-        self, batch: TensorDictBase, buffer: TensorDictReplayBuffer, iteration: int, config: SimConfig | None = None
-    ) -> dict[str, float]:
-        """One iteration's learning from a collected batch `[num_envs, T]` (collected under `config`: its
-        episodes cut short by staggering stay out of the logged statistics)."""
-        algo = self.algo
+    def prepare_batch(self, batch: TensorDictBase) -> None:
+        """What an iteration does to a collected batch before its minibatches: the normalisers follow
+        its observations (ML-Agents: collected data only), then its advantages and returns are set."""
         alive = batch.get(("agents", "alive")).squeeze(-1)
         obs = batch.get(("agents", "observation"))
         flat = flatten_observation(obs["rays"], obs["goal"], obs["status"])
         self.actor_network.normalizer.update(flat, alive)
         self.value_model.normalizer.update(flat, alive)
         self.advantage(batch)
+
+    def _update(
+        self, batch: TensorDictBase, buffer: TensorDictReplayBuffer, iteration: int, config: SimConfig | None = None
+    ) -> dict[str, float]:
+        """One iteration's learning from a collected batch `[num_envs, T]` (collected under `config`: its
+        episodes cut short by staggering stay out of the logged statistics)."""
+        algo = self.algo
+        self.prepare_batch(batch)
         metrics = self._batch_metrics(batch, config)
 
         # A warm-up trains the critic on the current policy's data before the policy moves: from a
