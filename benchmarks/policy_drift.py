@@ -99,14 +99,20 @@ def main() -> None:
     parser.add_argument("--episodes", type=int, default=200)
     parser.add_argument("--seed", type=int, default=5, help="seeds the training environments")
     parser.add_argument("overrides", nargs="*", help="algo.KEY=VALUE in place of the run's")
-    args = parser.parse_args()
+    args = parser.parse_intermixed_args()  # overrides may follow the options
     trainer, objs, run_dir = load_trainer(args.run)
     fields = {f.name: f.type for f in dataclasses.fields(trainer.algo)}
     changes = {}
     for key, value in algo_overrides(args.overrides).items():
         if key not in fields:
             raise SystemExit(f"algo.{key}: not an algorithm key; one of {sorted(fields)}")
-        changes[key] = type(getattr(trainer.algo, key))(value)
+        current = getattr(trainer.algo, key)
+        if isinstance(current, bool):  # bool("false") is True
+            if value.lower() not in ("true", "false"):
+                raise SystemExit(f"algo.{key}={value!r}: true or false")
+            changes[key] = value.lower() == "true"
+        else:
+            changes[key] = type(current)(value)
     trainer.algo = dataclasses.replace(trainer.algo, critic_warmup_frames=0, **changes)
     trainer.algo.validate(trainer.num_envs)
     set_spawn = objs["env"].replace(spawn="set")
