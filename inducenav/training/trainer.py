@@ -75,6 +75,7 @@ class TrainingDivergedError(RuntimeError):
     """A loss or a gradient became NaN or infinite; the run stops, its last checkpoint stays."""
 
 
+KL_STOP_FACTOR = 1.5  # SB3's: a minibatch's KL may pass `algo.target_kl` by half before the actor stops
 STAGGER_STREAM = 0x57A6  # keeps the staggering draws apart from every other use of the run's seed
 
 
@@ -349,12 +350,13 @@ class POCATrainer:
         try:
             for batch in collector:
                 start = time.perf_counter()
-                metrics = self._update(batch, buffer, self.counters["iterations"], env.world.config)
+                ended = full_length_episodes(batch, env.world.config)
+                metrics = self._update(batch, buffer, self.counters["iterations"], ended)
                 end = time.perf_counter()
                 metrics["time/collect_s"], metrics["time/update_s"] = start - ready, end - start
                 metrics["time/env_steps_per_s"] = batch.numel() / max(end - ready, 1e-9)
                 frames = batch.numel()
-                episodes = int(full_length_episodes(batch, env.world.config).sum())
+                episodes = int(ended.sum())
                 for counters in (self.counters, stage_state):
                     counters["frames"] += frames
                     counters["episodes"] += episodes
@@ -391,13 +393,13 @@ class POCATrainer:
         self.advantage(batch)
 
     def _update(
-        self, batch: TensorDictBase, buffer: TensorDictReplayBuffer, iteration: int, config: SimConfig | None = None
+        self, batch: TensorDictBase, buffer: TensorDictReplayBuffer, iteration: int, ended: torch.Tensor | None = None
     ) -> dict[str, float]:
-        """One iteration's learning from a collected batch `[num_envs, T]` (collected under `config`: its
-        episodes cut short by staggering stay out of the logged statistics)."""
+        """One iteration's learning from a collected batch `[num_envs, T]`; the logged episode statistics
+        are those of the episodes `ended` marks (`full_length_episodes`; default: every one that ended)."""
         algo = self.algo
         self.prepare_batch(batch)
-        metrics = self._batch_metrics(batch, config)
+        metrics = self._batch_metrics(batch, ended)
 
         # A warm-up trains the critic on the current policy's data before the policy moves: from a
         # cloned actor, advantages from an untrained critic would push it off what it was taught.
@@ -415,7 +417,8 @@ class POCATrainer:
         for _epoch in range(algo.num_epochs):
             for minibatch in buffer:
                 losses = self.loss(minibatch)
-                if algo.target_kl > 0 and not actor_frozen and float(losses["kl_approx"]) > 1.5 * algo.target_kl:
+                limit = KL_STOP_FACTOR * algo.target_kl
+                if algo.target_kl > 0 and not actor_frozen and float(losses["kl_approx"]) > limit:
                     actor_frozen = True
                 terms = {k: v for k, v in losses.items() if k.startswith("loss_")}
                 if actor_frozen:
@@ -483,9 +486,9 @@ class POCATrainer:
                     )
 
     @torch.no_grad()
-    def _batch_metrics(self, batch: TensorDictBase, config: SimConfig | None = None) -> dict[str, float]:
+    def _batch_metrics(self, batch: TensorDictBase, ended: torch.Tensor | None = None) -> dict[str, float]:
         alive = batch.get(("agents", "alive")).squeeze(-1)
-        done = batch.get(("next", "done")).squeeze(-1)
+        done = batch.get(("next", "done")).squeeze(-1) if ended is None else ended
         target = batch.get(VALUE_TARGET_KEY)[..., 0]
         value = batch.get("state_value")[..., 0].unsqueeze(-1).expand_as(target)
         baseline = batch.get(("agents", "baseline"))[..., 0]
@@ -508,8 +511,6 @@ class POCATrainer:
             out["reward/curiosity"] = float(batch.get(INTRINSIC_KEY).squeeze(-1)[alive].mean())
             out["value/curiosity"] = float(batch.get("state_value")[..., 1].mean())
             out["return/curiosity"] = float(batch.get(VALUE_TARGET_KEY)[..., 1][alive].mean())
-        if config is not None:
-            done = full_length_episodes(batch, config)  # not those staggering cut short
         if done.any():
             ep = batch.get(("next", "episode"))[done]
             agent_ep = batch.get(("next", "agents", "episode"))[done]
