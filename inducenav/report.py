@@ -12,7 +12,9 @@ Finds runs (directories holding a `config.yaml` with `name`, `seed`, `scenario: 
 - Fig. 9 across situations: the target agent's voice reminders per episode, with the usage
   histogram;
 - bar charts of convergence time, success and collisions per situation and variant;
-- learning curves from the runs' CSV training logs (`logs/csv/`), where they have them.
+- learning curves from the runs' CSV training logs (`logs/csv/`), where they have them;
+- the paper's findings, each checked on these runs (`inducenav.evaluation.findings`): holds, holds in
+  direction only, does not hold, or cannot be checked for want of an experiment.
 
 A run without test results is listed as such (and counted in its experiment's row), never
 dropped.
@@ -32,6 +34,7 @@ import numpy as np
 import yaml
 
 from inducenav.evaluation.cli import UsageError, parse_args
+from inducenav.evaluation.findings import check_findings
 from inducenav.evaluation.paper_results import (
     COMPARED,
     FIG9_ORDER,
@@ -449,6 +452,31 @@ def _relative_section(exps: Sequence[Experiment]) -> list[str]:
     return [*lines, ""] if rows else []
 
 
+def _findings_section(findings: Sequence[Mapping[str, str]]) -> list[str]:
+    lines = [
+        "## The paper's findings, checked",
+        "",
+        "Each finding as the paper states it, checked on the experiments above (the first experiment of each",
+        "situation and variant): 'holds' when the means go the paper's way and the 95% intervals do not",
+        "overlap, 'direction only' when they overlap, 'does not hold' otherwise; 'cannot check' when an",
+        "experiment it needs was not run or not tested (`inducenav/evaluation/findings.py`).",
+        "",
+        "| finding | criterion | verdict | ours |",
+        "|---|---|---|---|",
+    ]
+    lines += [f"| {f['finding']} | {f['criterion']} | **{f['verdict']}** | {f['ours']} |" for f in findings]
+    return [*lines, ""]
+
+
+def findings_of(exps: Sequence[Experiment]) -> list[dict[str, str]]:
+    """The findings' verdicts from the first tested experiment of each (situation, variant)."""
+    summaries: dict[tuple[str, str], dict[str, Any]] = {}
+    for e in exps:
+        if e.tested and (e.scenario, e.variant) not in summaries:
+            summaries[(e.scenario, e.variant)] = {m[0]: summarise(e, m[0]) for m in COMPARED}
+    return check_findings(summaries)
+
+
 def build_report(paths: Sequence[str | Path], out: str | Path) -> dict[str, Any]:
     """Find, read and group the runs; write `report.md`, `report.json` and the figures to `out`."""
     out = Path(out)
@@ -513,6 +541,8 @@ def build_report(paths: Sequence[str | Path], out: str | Path) -> dict[str, Any]
         lines.append("| " + " | ".join(cells) + " |")
     lines.append("")
     lines += _relative_section(exps)
+    findings = findings_of(exps)
+    lines += _findings_section(findings)
 
     more = [("voice_reminders_per_episode", "voice reminders / ep. (all agents)", 1.0, 2),
             ("arrival_time_0", "arrival time, target (s)", 1.0, 2),
@@ -577,6 +607,7 @@ def build_report(paths: Sequence[str | Path], out: str | Path) -> dict[str, Any]
     (out / "report.md").write_text("\n".join(lines))
     result = {
         "experiments": rows,
+        "findings": findings,
         "missing": [{"path": str(r.path), "experiment": r.name, "seed": r.seed, "problem": r.problem} for r in missing],
         "duplicates": [{"path": str(r.path), "why": why} for r, why in duplicates],
         "figures": figures,

@@ -1,0 +1,188 @@
+"""The paper's findings as checks on measured results: does a study reproduce them?
+
+Each finding compares experiments' summaries (mean and 95% interval of a test metric, as the report
+makes them) the way the paper's text states it. A comparison of two experiments has three outcomes:
+it *holds* when the means go the paper's way and the two intervals do not overlap, it holds *in
+direction only* when the means go the paper's way but the intervals overlap (more seeds or episodes
+could settle it), and it *does not hold* otherwise. A finding that needs an experiment the study did
+not run (or did not test) *cannot be checked*. The S3 thresholds are the project's goal for this
+study (at most 10% success without inducement, at least 66% with it; the paper had 2.45% and 66.2%).
+
+Why by interval overlap rather than a test statistic: the report's intervals are either Student's t
+over seeds or a bootstrap over one seed's episodes, and both kinds meet in one comparison; disjoint
+95% intervals are a conservative criterion that reads the same for both.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Mapping, Sequence
+from typing import Any
+
+from inducenav.evaluation.paper_results import FIG9_ORDER, SITUATION_LABELS
+
+HOLDS = "holds"
+DIRECTION_ONLY = "direction only (intervals overlap)"
+FAILS = "does not hold"
+MISSING = "cannot check"
+#: Worst first: a finding made of several comparisons takes the worst of their verdicts.
+SEVERITY = (MISSING, FAILS, DIRECTION_ONLY, HOLDS)
+
+S3_NON_INDUCEMENT_MAX = 0.10  # success fraction the non-inducement S3 model may reach at most
+S3_INDUCEMENT_MIN = 0.66  # success fraction the inducement S3 model must reach at least
+S3_INDUCEMENT_AIM = 0.80  # past the paper's 66.2%
+
+Summary = Mapping[str, Any]  # {"mean", "ci_low", "ci_high", ...} as `inducenav.report.summarise` gives
+Summaries = Mapping[tuple[str, str], Mapping[str, Summary | None]]  # (situation, variant) -> metric -> summary
+
+#: metric -> (label, display scale, digits, unit)
+METRIC_TEXT = {
+    "convergence_time": ("convergence time", 1.0, 2, " s"),
+    "collisions_per_50_episodes": ("collisions / 50 ep.", 1.0, 2, ""),
+    "success_rate": ("success", 100.0, 1, "%"),
+    "voice_reminders_target": ("target's reminders / ep.", 1.0, 2, ""),
+}
+
+
+def worst(verdicts: Sequence[str]) -> str:
+    return min(verdicts, key=SEVERITY.index)
+
+
+def _get(summaries: Summaries, situation: str, variant: str, metric: str) -> Summary | None:
+    summ = summaries.get((situation, variant), {}).get(metric)
+    return summ if summ is not None and summ.get("mean") is not None else None
+
+
+def _text(summ: Summary, metric: str) -> str:
+    _, scale, digits, unit = METRIC_TEXT[metric]
+    mean, low, high = (f"{summ[k] * scale:.{digits}f}" for k in ("mean", "ci_low", "ci_high"))
+    return f"{mean}{unit} [{low}, {high}]"
+
+
+def lower(a: Summary, b: Summary) -> str:
+    """The verdict on 'a is lower than b'."""
+    if a["mean"] < b["mean"]:
+        return HOLDS if a["ci_high"] < b["ci_low"] else DIRECTION_ONLY
+    return FAILS
+
+
+def _comparison(
+    summaries: Summaries, situation: str, metric: str, low: str, high: str, names: Mapping[str, str]
+) -> tuple[str, str]:
+    """'`low` variant's metric is below `high` variant's': (verdict, what we measured)."""
+    a, b = _get(summaries, situation, low, metric), _get(summaries, situation, high, metric)
+    label = METRIC_TEXT[metric][0]
+    if a is None or b is None:
+        absent = " or ".join(names[v] for v, s in ((low, a), (high, b)) if s is None)
+        return MISSING, f"no tested {_short(situation)} {absent} experiment"
+    return lower(a, b), f"{label} {_text(a, metric)} ({names[low]}) vs {_text(b, metric)} ({names[high]})"
+
+
+NAMES = {"ideal": "ideal", "non_inducement": "non-inducement", "inducement": "inducement"}
+
+
+def _s1_no_gain(summaries: Summaries) -> tuple[str, str]:
+    """Inducement brings no gain in the open: it is not faster than non-inducement beyond the intervals."""
+    verdict, ours = _comparison(summaries, "s1", "convergence_time", "inducement", "non_inducement", NAMES)
+    return {HOLDS: FAILS, DIRECTION_ONLY: HOLDS, FAILS: HOLDS, MISSING: MISSING}[verdict], ours
+
+
+def _s1_ideal_fastest(summaries: Summaries) -> tuple[str, str]:
+    results = [
+        _comparison(summaries, "s1", "convergence_time", "ideal", other, NAMES)
+        for other in ("non_inducement", "inducement")
+    ]
+    return worst([v for v, _ in results]), "; ".join(dict.fromkeys(o for _, o in results))
+
+
+Check = Callable[[Summaries], tuple[str, str]]
+
+
+def _faster_and_fewer_collisions(situation: str) -> Check:
+    def check(summaries: Summaries) -> tuple[str, str]:
+        results = [
+            _comparison(summaries, situation, metric, "inducement", "non_inducement", NAMES)
+            for metric in ("convergence_time", "collisions_per_50_episodes")
+        ]
+        return worst([v for v, _ in results]), "; ".join(dict.fromkeys(o for _, o in results))
+
+    return check
+
+
+def _faster(situation: str) -> Check:
+    def check(summaries: Summaries) -> tuple[str, str]:
+        return _comparison(summaries, situation, "convergence_time", "inducement", "non_inducement", NAMES)
+
+    return check
+
+
+def _s3_success(summaries: Summaries) -> tuple[str, str]:
+    non = _get(summaries, "s3", "non_inducement", "success_rate")
+    ind = _get(summaries, "s3", "inducement", "success_rate")
+    if non is None or ind is None:
+        absent = " or ".join(n for n, s in (("non-inducement", non), ("inducement", ind)) if s is None)
+        return MISSING, f"no tested S3 {absent} experiment"
+    met = non["mean"] <= S3_NON_INDUCEMENT_MAX and ind["mean"] >= S3_INDUCEMENT_MIN
+    aim = "; past the 80% aim" if ind["mean"] >= S3_INDUCEMENT_AIM else ""
+    ours = f"success {_text(non, 'success_rate')} (non-inducement) vs {_text(ind, 'success_rate')} (inducement){aim}"
+    return (HOLDS if met else FAILS), ours
+
+
+def _short(situation: str) -> str:
+    return SITUATION_LABELS.get(situation, situation).split(" ")[0]
+
+
+def _fig9(summaries: Summaries) -> tuple[str, str]:
+    got = {s: _get(summaries, s, "inducement", "voice_reminders_target") for s in FIG9_ORDER}
+    absent = [s for s, summ in got.items() if summ is None]
+    shown = ", ".join(f"{_short(s)} {_text(summ, 'voice_reminders_target')}" for s, summ in got.items() if summ)
+    if absent:
+        missing = ", ".join(map(_short, absent))
+        return MISSING, f"no tested inducement experiment of {missing}" + (f" ({shown})" if shown else "")
+    # "more reminders in a than in the next situation b" for each neighbouring pair: b lower than a.
+    verdict = worst([lower(got[b], got[a]) for a, b in zip(FIG9_ORDER, FIG9_ORDER[1:], strict=False)])
+    return verdict, f"target's reminders / ep.: {shown}"
+
+
+#: (the paper's finding, the criterion checked, the check).
+FINDINGS = (
+    (
+        "S1: inducement brings no gain in the open (paper: 8.0 s vs 7.4 s)",
+        "inducement's convergence time not below non-inducement's beyond the intervals",
+        _s1_no_gain,
+    ),
+    (
+        "S1: ideal training is the fastest (paper: 5.3 s)",
+        "ideal's convergence time below non-inducement's and inducement's",
+        _s1_ideal_fastest,
+    ),
+    (
+        "S2-1: inducement is faster, with fewer collisions (paper: 37% faster; 3.16 vs 8.08 per 50 ep.)",
+        "inducement's convergence time and collisions below non-inducement's",
+        _faster_and_fewer_collisions("s2_1"),
+    ),
+    (
+        "S2-2: inducement converges much faster (paper: 5.5 s vs 12.4 s)",
+        "inducement's convergence time below non-inducement's",
+        _faster("s2_2"),
+    ),
+    (
+        "S3: inducement makes convergence possible (paper: 66.2% vs 2.45%)",
+        f"mean success at most {S3_NON_INDUCEMENT_MAX:.0%} without inducement and at least "
+        f"{S3_INDUCEMENT_MIN:.0%} with it",
+        _s3_success,
+    ),
+    (
+        "Fig. 9: the target's reminders per episode order S3 > S2-2 > S2-1 > S1",
+        "each situation's mean above the next one's (inducement experiments)",
+        _fig9,
+    ),
+)
+
+
+def check_findings(summaries: Summaries) -> list[dict[str, str]]:
+    """Every finding's verdict on `summaries`: [{finding, criterion, verdict, ours}]."""
+    rows = []
+    for finding, criterion, check in FINDINGS:
+        verdict, ours = check(summaries)
+        rows.append({"finding": finding, "criterion": criterion, "verdict": verdict, "ours": ours})
+    return rows
