@@ -2,11 +2,16 @@
 
     python -m inducenav.evaluate runs/s3_inducement/seed0                 # 1000 stochastic episodes
     python -m inducenav.evaluate runs/x/ckpt episodes=200 deterministic=true out=/tmp/test
+    python -m inducenav.evaluate runs/s2_1_inducement/seed0 inducement=false out=/tmp/muted   # calls masked
 
 Loads the policy, its scenario and the set-spawn env config with
 `inducenav.experiment.load_policy`, runs the episodes batched (stochastic actions by default,
 as in the paper's inference), writes `episodes.csv`, `metrics.json`, `figures/*.png` and
 `episode.gif` to `<run dir>/test/` (or `out=`), and prints a summary table.
+
+`inducement=false` tests an inducement policy with its voice reminder masked, as the no-inducement
+ablation masks it: whether what it learned depends on its calls (the policy is the same; only the
+choice is taken away). `inducement=true` on a no-inducement run unmasks a choice it never learned.
 """
 
 from __future__ import annotations
@@ -27,6 +32,7 @@ OPTIONS = {
     "gif": (parse_bool, "true|false, default true"),
     "bootstrap": (nonnegative_int, "bootstrap resamples, default 2000"),
     "threads": (positive_int, "torch CPU threads while the episodes run, default 1"),
+    "inducement": (parse_bool, "true|false, default as the run trained; false masks the voice reminder"),
 }
 USAGE = "usage: python -m inducenav.evaluate <run dir or checkpoint> " + " ".join(f"[{k}=...]" for k in OPTIONS)
 
@@ -57,6 +63,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     from inducenav.evaluation import evaluate, format_summary
 
     policy, scenario, env_config, run_dir = load_policy(path)
+    if "inducement" in opts:
+        env_config = env_config.replace(inducement={"enabled": opts["inducement"]})
     out = Path(opts.get("out") or Path(run_dir) / "test")
     metrics = evaluate(
         policy,

@@ -243,6 +243,12 @@ def test_the_cli_evaluates_a_run_into_its_test_folder(tmp_path, monkeypatch, cap
     assert "success rate" in capsys.readouterr().out
     assert main([str(tmp_path), f"out={tmp_path / 'elsewhere'}", "episodes=2", "gif=false"]) == 0
     assert (tmp_path / "elsewhere" / "episodes.csv").is_file()
+    # inducement=false: the same policy, its voice choice masked (it presses it at every step).
+    assert main([str(tmp_path), f"out={tmp_path / 'muted'}", "episodes=7", "gif=false", "inducement=false"]) == 0
+    muted = json.loads((tmp_path / "muted" / "metrics.json").read_text())
+    assert muted["inducement_enabled"] is False and muted["voice_reminders_target"]["mean"] == 0.0
+    assert main([str(tmp_path), "inducement=sometimes"]) == 2
+    assert "inducement" in capsys.readouterr().err
 
 
 def stepping_aside_blockers(env):
