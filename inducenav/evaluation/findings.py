@@ -18,7 +18,7 @@ from __future__ import annotations
 from collections.abc import Callable, Mapping, Sequence
 from typing import Any
 
-from inducenav.evaluation.paper_results import FIG9_ORDER, SITUATION_LABELS
+from inducenav.evaluation.paper_results import FIG9_ORDER, SITUATION_LABELS, VARIANT_LABELS
 
 HOLDS = "holds"
 DIRECTION_ONLY = "direction only (intervals overlap)"
@@ -65,31 +65,27 @@ def lower(a: Summary, b: Summary) -> str:
     return FAILS
 
 
-def _comparison(
-    summaries: Summaries, situation: str, metric: str, low: str, high: str, names: Mapping[str, str]
-) -> tuple[str, str]:
+def _comparison(summaries: Summaries, situation: str, metric: str, low: str, high: str) -> tuple[str, str]:
     """'`low` variant's metric is below `high` variant's': (verdict, what we measured)."""
     a, b = _get(summaries, situation, low, metric), _get(summaries, situation, high, metric)
     label = METRIC_TEXT[metric][0]
     if a is None or b is None:
-        absent = " or ".join(names[v] for v, s in ((low, a), (high, b)) if s is None)
+        absent = " or ".join(VARIANT_LABELS[v] for v, s in ((low, a), (high, b)) if s is None)
         return MISSING, f"no tested {_short(situation)} {absent} experiment"
-    return lower(a, b), f"{label} {_text(a, metric)} ({names[low]}) vs {_text(b, metric)} ({names[high]})"
-
-
-NAMES = {"ideal": "ideal", "non_inducement": "non-inducement", "inducement": "inducement"}
+    return lower(
+        a, b
+    ), f"{label} {_text(a, metric)} ({VARIANT_LABELS[low]}) vs {_text(b, metric)} ({VARIANT_LABELS[high]})"
 
 
 def _s1_no_gain(summaries: Summaries) -> tuple[str, str]:
     """Inducement brings no gain in the open: it is not faster than non-inducement beyond the intervals."""
-    verdict, ours = _comparison(summaries, "s1", "convergence_time", "inducement", "non_inducement", NAMES)
+    verdict, ours = _comparison(summaries, "s1", "convergence_time", "inducement", "non_inducement")
     return {HOLDS: FAILS, DIRECTION_ONLY: HOLDS, FAILS: HOLDS, MISSING: MISSING}[verdict], ours
 
 
 def _s1_ideal_fastest(summaries: Summaries) -> tuple[str, str]:
     results = [
-        _comparison(summaries, "s1", "convergence_time", "ideal", other, NAMES)
-        for other in ("non_inducement", "inducement")
+        _comparison(summaries, "s1", "convergence_time", "ideal", other) for other in ("non_inducement", "inducement")
     ]
     return worst([v for v, _ in results]), "; ".join(dict.fromkeys(o for _, o in results))
 
@@ -100,7 +96,7 @@ Check = Callable[[Summaries], tuple[str, str]]
 def _faster_and_fewer_collisions(situation: str) -> Check:
     def check(summaries: Summaries) -> tuple[str, str]:
         results = [
-            _comparison(summaries, situation, metric, "inducement", "non_inducement", NAMES)
+            _comparison(summaries, situation, metric, "inducement", "non_inducement")
             for metric in ("convergence_time", "collisions_per_50_episodes")
         ]
         return worst([v for v, _ in results]), "; ".join(dict.fromkeys(o for _, o in results))
@@ -110,7 +106,7 @@ def _faster_and_fewer_collisions(situation: str) -> Check:
 
 def _faster(situation: str) -> Check:
     def check(summaries: Summaries) -> tuple[str, str]:
-        return _comparison(summaries, situation, "convergence_time", "inducement", "non_inducement", NAMES)
+        return _comparison(summaries, situation, "convergence_time", "inducement", "non_inducement")
 
     return check
 
