@@ -3,6 +3,7 @@
     python -m inducenav.evaluate runs/s3_inducement/seed0                 # 1000 stochastic episodes
     python -m inducenav.evaluate runs/x/ckpt episodes=200 deterministic=true out=/tmp/test
     python -m inducenav.evaluate runs/s2_1_inducement/seed0 inducement=false out=/tmp/muted   # calls masked
+    python -m inducenav.evaluate runs/s2_1_inducement/seed0 mute=0 out=/tmp/target_muted      # the target's only
 
 Loads the policy, its scenario and the set-spawn env config with
 `inducenav.experiment.load_policy`, runs the episodes batched (stochastic actions by default,
@@ -12,15 +13,23 @@ as in the paper's inference), writes `episodes.csv`, `metrics.json`, `figures/*.
 `inducement=false` tests an inducement policy with its voice reminder masked, as the no-inducement
 ablation masks it: whether what it learned depends on its calls (the policy is the same; only the
 choice is taken away). `inducement=true` on a no-inducement run unmasks a choice it never learned.
+`mute=0` (or `mute=1,2`) silences only those agents: their voice choice is forced to "none" after
+sampling, which is what masking it does to a branch sampled on its own, while the others call as
+learned: whose calls carry a result.
 """
 
 from __future__ import annotations
 
 import sys
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from pathlib import Path
 
-from inducenav.evaluation.cli import UsageError, nonnegative_int, parse_args, parse_bool, positive_int
+from tensordict import TensorDictBase
+
+from inducenav.evaluation.cli import UsageError, agent_list, nonnegative_int, parse_args, parse_bool, positive_int
+from inducenav.sim import ACTION_NVEC
+
+VOICE_BRANCH = len(ACTION_NVEC) - 1  # the action branch of the voice reminder (0 = none)
 
 OPTIONS = {
     "episodes": (positive_int, "number of episodes, default 1000"),
@@ -33,8 +42,22 @@ OPTIONS = {
     "bootstrap": (nonnegative_int, "bootstrap resamples, default 2000"),
     "threads": (positive_int, "torch CPU threads while the episodes run, default 1"),
     "inducement": (parse_bool, "true|false, default as the run trained; false masks the voice reminder"),
+    "mute": (agent_list, "agent indices, e.g. 0 or 1,2, whose voice reminder is silenced; default none"),
 }
 USAGE = "usage: python -m inducenav.evaluate <run dir or checkpoint> " + " ".join(f"[{k}=...]" for k in OPTIONS)
+
+
+def silenced(policy: Callable[[TensorDictBase], TensorDictBase], agents: Sequence[int]):
+    """`policy` with the voice choice of `agents` forced to "none" (the others act as it samples)."""
+    index = list(agents)
+
+    def act(td: TensorDictBase) -> TensorDictBase:
+        td = policy(td)
+        action = td.get(("agents", "action")).clone()
+        action[..., index, VOICE_BRANCH] = 0
+        return td.set(("agents", "action"), action)
+
+    return act
 
 
 def main(argv: Sequence[str] | None = None) -> int:
@@ -65,6 +88,15 @@ def main(argv: Sequence[str] | None = None) -> int:
     policy, scenario, env_config, run_dir = load_policy(path)
     if "inducement" in opts:
         env_config = env_config.replace(inducement={"enabled": opts["inducement"]})
+    if opts.get("mute"):
+        from inducenav.sim.scenario import load_scenario
+
+        n_agents = load_scenario(scenario, env_config).n_agents
+        bad = [a for a in opts["mute"] if a >= n_agents]
+        if bad:
+            print(f"error: mute={bad[0]} is not an agent of {n_agents} (allowed: 0-{n_agents - 1})", file=sys.stderr)
+            return 2
+        policy = silenced(policy, opts["mute"])
     out = Path(opts.get("out") or Path(run_dir) / "test")
     metrics = evaluate(
         policy,

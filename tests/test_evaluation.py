@@ -249,6 +249,14 @@ def test_the_cli_evaluates_a_run_into_its_test_folder(tmp_path, monkeypatch, cap
     assert muted["inducement_enabled"] is False and muted["voice_reminders_target"]["mean"] == 0.0
     assert main([str(tmp_path), "inducement=sometimes"]) == 2
     assert "inducement" in capsys.readouterr().err
+    # mute=0: only the target is silenced; the others still call.
+    assert main([str(tmp_path), f"out={tmp_path / 'target'}", "episodes=7", "gif=false", "mute=0"]) == 0
+    target = json.loads((tmp_path / "target" / "metrics.json").read_text())
+    assert target["voice_reminders_target"]["mean"] == 0.0 and target["voice_reminders_per_episode"]["mean"] == 2.0
+    assert main([str(tmp_path), "mute=3"]) == 2
+    assert "mute=3 is not an agent of 3 (allowed: 0-2)" in capsys.readouterr().err
+    assert main([str(tmp_path), "mute=0,0"]) == 2
+    assert "bad value for mute" in capsys.readouterr().err
 
 
 def stepping_aside_blockers(env):

@@ -33,6 +33,14 @@ def nonnegative_int(text: str) -> int:
     return value
 
 
+def agent_list(text: str) -> tuple[int, ...]:
+    """'0' or '0,2' -> (0,) or (0, 2): agent indices, each >= 0, none twice."""
+    agents = tuple(int(part) for part in text.split(","))
+    if any(a < 0 for a in agents) or len(set(agents)) != len(agents):
+        raise ValueError("expected distinct agent indices >= 0, separated by commas")
+    return agents
+
+
 def parse_args(
     argv: Sequence[str], options: Mapping[str, tuple[Callable[[str], Any], str]]
 ) -> tuple[list[str], dict[str, Any]]:
