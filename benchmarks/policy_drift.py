@@ -24,6 +24,7 @@ import tempfile
 import torch
 
 from inducenav.evaluation import evaluate
+from inducenav.evaluation.cli import parse_bool
 from inducenav.experiment import load_trainer
 
 
@@ -107,12 +108,10 @@ def main() -> None:
         if key not in fields:
             raise SystemExit(f"algo.{key}: not an algorithm key; one of {sorted(fields)}")
         current = getattr(trainer.algo, key)
-        if isinstance(current, bool):  # bool("false") is True
-            if value.lower() not in ("true", "false"):
-                raise SystemExit(f"algo.{key}={value!r}: true or false")
-            changes[key] = value.lower() == "true"
-        else:
-            changes[key] = type(current)(value)
+        try:  # bool("false") is True: booleans go through the CLI's parser
+            changes[key] = parse_bool(value) if isinstance(current, bool) else type(current)(value)
+        except ValueError as err:
+            raise SystemExit(f"algo.{key}={value!r}: {err}") from None
     trainer.algo = dataclasses.replace(trainer.algo, critic_warmup_frames=0, **changes)
     trainer.algo.validate(trainer.num_envs)
     set_spawn = objs["env"].replace(spawn="set")
