@@ -136,6 +136,7 @@ def scenario_source(cfg: DictConfig):
 
 def validate(cfg, env, algo, model, curiosity, imitation, budget, protocol) -> None:
     """Semantic checks, each naming the key, the value and what is allowed."""
+    from inducenav.evaluation.scripted import DEMONSTRATORS
     from inducenav.sim.scenario import load_scenario
 
     load_scenario(scenario_source(cfg), env)  # raises ScenarioError naming the problem
@@ -143,10 +144,11 @@ def validate(cfg, env, algo, model, curiosity, imitation, budget, protocol) -> N
     model.validate()
     curiosity.validate()
     imitation.validate()
-    if imitation.enabled and not env.inducement.enabled:
+    if imitation.enabled and DEMONSTRATORS[imitation.demonstrator].calls and not env.inducement.enabled:
         raise ConfigError(
             f"imitation.demonstrator={imitation.demonstrator!r} calls with the voice reminder, but "
-            "env.inducement.enabled=false masks it; use imitation=off for experiments without inducement"
+            "env.inducement.enabled=false masks it; use imitation=off or a demonstrator that does not call "
+            f"({sorted(k for k, d in DEMONSTRATORS.items() if not d.calls)})"
         )
     if protocol.stage1_spawn not in SPAWN_VARIANTS:
         raise ConfigError(f"protocol.stage1_spawn={protocol.stage1_spawn!r} is not allowed: one of {SPAWN_VARIANTS}")

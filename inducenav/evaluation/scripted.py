@@ -1,4 +1,4 @@
-"""Scripted agents: a diagnostic target and S3's demonstrator.
+"""Scripted agents: a diagnostic target and the demonstrators of S3 and S2.
 
 In S3 the group converges only if the blockers step aside when the target calls *and* the
 target walks through the opening they leave. When a trained run gets 0% success, pairing its
@@ -8,9 +8,17 @@ learned target has not. `benchmarks/s3_scripted_target.py` runs it on trained ru
 
 With `SteppingAsideBlockers` for the others it is the whole paper solution of S3, scripted: the
 demonstrator that `imitation=s3_scripted` records demonstrations from (`DEMONSTRATORS`).
+
+`S2Demonstrator` scripts both of S2's ways through: the corridor, where the target calls and blue
+steps aside (the paper's inducement solution), and the long lower route, without a call (the
+only way through without inducement in S2-2), so that cloning can be given to both variants of
+the comparison alike.
 """
 
 from __future__ import annotations
+
+import dataclasses
+from collections.abc import Callable
 
 import numpy as np
 import torch
@@ -20,7 +28,7 @@ from inducenav.envs.torchrl_env import InduceNavEnv
 from inducenav.evaluation.rollout import Policy
 from inducenav.sim.geometry import wrap_angle
 
-FORWARD, NO_MOVE, BACKWARD = 1, 0, 2
+FORWARD, NO_MOVE, BACKWARD, LEFT, RIGHT = 1, 0, 2, 3, 4
 CLOCKWISE, COUNTER_CLOCKWISE, NO_TURN = 1, 2, 0
 VOICE = 1
 
@@ -137,5 +145,140 @@ def s3_demonstrator(env: InduceNavEnv) -> InducingTarget:
     return InducingTarget(env, SteppingAsideBlockers(env), call_distance=6.3, call_zone=1.0, stop_to_call=False)
 
 
-#: Demonstrators by name (`imitation.demonstrator`): env -> policy reading that env's world.
-DEMONSTRATORS = {"s3_scripted": s3_demonstrator}
+def walk_to(
+    world,
+    points: np.ndarray,
+    go: np.ndarray,
+    *,
+    arrive: float = 0.1,
+    step_within: float = 0.3,
+    turn_in_place: float = 0.4,
+    back_within: float = 1.5,
+) -> tuple[np.ndarray, np.ndarray]:
+    """Linear and rotation choices `[B, N]` that take every agent with `go` to its point `[B, N, 2]`:
+    turn towards it (in place when more than `turn_in_place` radians off), walk forward, stop within
+    `arrive` metres. Closer than `step_within` metres it steps there without turning (forward,
+    backward or sideways, whichever points nearest the way), and a point less than `back_within`
+    metres behind (more than 150 degrees off) is reached walking backward: an agent squeezed
+    against a wall or a neighbour never sweeps its box round to correct a small slip."""
+    to = points - world.pos
+    distance = np.linalg.norm(to, axis=-1)
+    off = wrap_angle(np.arctan2(to[..., 1], to[..., 0]) - world.heading)
+    tolerance = 0.5 * np.deg2rad(world.config.agent.rotation_speed_deg) * world.config.dt  # half a turn step
+    behind = (np.abs(off) > np.deg2rad(150.0)) & (distance < back_within)
+    rotation = np.where((np.abs(off) <= tolerance) | behind, NO_TURN, np.where(off > 0, COUNTER_CLOCKWISE, CLOCKWISE))
+    linear = np.where(behind, BACKWARD, np.where(np.abs(off) > turn_in_place, NO_MOVE, FORWARD))
+    near = distance < step_within
+    step = np.array([FORWARD, LEFT, BACKWARD, RIGHT])[np.round(off / (np.pi / 2)).astype(np.int64) % 4]
+    linear, rotation = np.where(near, step, linear), np.where(near, NO_TURN, rotation)
+    stop = ~go | (distance <= arrive)
+    return np.where(stop, NO_MOVE, linear), np.where(stop, NO_TURN, rotation)
+
+
+def give_way(world, priority: tuple[int, ...], distance: float) -> np.ndarray:
+    """`[B, N]` False for an agent of `priority` that has an agent ranked before it (a live one)
+    within `distance` metres and within 60 degrees of its heading, not yet on its goal: it stands
+    until that one is past. Ranked agents never wait for later ones, so the order cannot deadlock;
+    one on its goal stays there and is not waited for (in S2 no goal lies on another's path)."""
+    go = np.ones((world.num_envs, world.n_agents), dtype=bool)
+    forward = np.stack([np.cos(world.heading), np.sin(world.heading)], axis=-1)
+    moving = world.alive & ~world._on_goal()
+    for rank, i in enumerate(priority):
+        for j in priority[:rank]:
+            rel = world.pos[:, j] - world.pos[:, i]
+            d = np.linalg.norm(rel, axis=-1)
+            ahead = (rel * forward[:, i]).sum(-1) > 0.5 * d
+            go[:, i] &= ~(moving[:, j] & (d < distance) & ahead)
+    return go
+
+
+class S2Demonstrator:
+    """S2's set spawn solved by script, along `route`:
+
+    - `"corridor"` (the paper's inducement solution): the target steps right into a lane at
+      `lane_y` (strafing, so its heading stays exactly along the corridor), walks it, calls when blue
+      is 1.4-2.4 m ahead and still in the way, and waits 1.6 m behind it; blue, once called, turns
+      and walks to `aside` (up against the corridor's upper wall, its narrow side across) and walks
+      back to its goal once the target is 1.5 m past it;
+    - `"lower"` (without inducement): the target walks under the U of walls through `lower_waypoints`
+      and never calls; blue stays on its goal.
+
+    In both the upper group (agents 2-4, whose straight paths cross) walks straight to its goals,
+    giving way in the order `priority` (`give_way`). Memoryless: every choice is read off the
+    world's state (the target has called when `reminders_used[:, 0] > 0`). Reads `env.world`.
+    """
+
+    def __init__(
+        self,
+        env: InduceNavEnv,
+        route: str,
+        *,
+        lane_y: float = -0.47,
+        aside: tuple[float, float] = (0.0, 0.5),
+        lower_waypoints: tuple[tuple[float, float], tuple[float, float]] = ((-3.3, -6.5), (3.3, -6.5)),
+        priority: tuple[int, ...] = (4, 2, 3),
+        give_way_distance: float = 3.0,
+    ) -> None:
+        if route not in ("corridor", "lower"):
+            raise ValueError(f"route={route!r} is not allowed: 'corridor' or 'lower'")
+        if env.world.n_agents != 5:
+            raise ValueError(f"S2's demonstrator scripts 5 agents, the scenario has {env.world.n_agents}")
+        self.env, self.route = env, route
+        self.lane_y, self.aside = float(lane_y), np.asarray(aside, dtype=float)
+        self.lower_waypoints = np.asarray(lower_waypoints, dtype=float)
+        self.priority, self.give_way_distance = tuple(priority), float(give_way_distance)
+
+    def actions(self) -> np.ndarray:
+        """`[num_envs, 5, 3]` branch choices for the world's current state."""
+        w = self.env.world
+        points, go = w.goal.copy(), w.alive & give_way(w, self.priority, self.give_way_distance)
+        target, blue = w.pos[:, 0], w.pos[:, 1]
+        strafe = np.zeros(w.num_envs, dtype=np.int64)  # the target's sideways step, NO_MOVE for none
+        voice = np.zeros(w.num_envs, dtype=np.int64)
+        if self.route == "corridor":
+            gap = np.linalg.norm(blue - target, axis=-1)
+            in_the_way = (blue[:, 1] < self.aside[1] - 0.15) & (blue[:, 0] > target[:, 0])
+            voice[:] = in_the_way & (gap >= 1.4) & (gap <= 2.4)
+            called = w.reminders_used[:, 0] > 0
+            past = target[:, 0] > blue[:, 0] + 1.5
+            points[:, 1] = np.where((called & ~past)[:, None], self.aside, w.goal[:, 1])
+            corridor_end = self.aside[0] + 3.0
+            in_lane = target[:, 0] < corridor_end
+            drift = target[:, 1] - self.lane_y  # back into the lane whenever it is off by more than 4 cm
+            strafe = np.where(in_lane & (drift > 0.04), RIGHT, np.where(in_lane & (drift < -0.04), LEFT, NO_MOVE))
+            ahead = np.stack([target[:, 0] + 2.0, target[:, 1]], axis=-1)  # straight on along the lane
+            points[:, 0] = np.where(in_lane[:, None], ahead, w.goal[:, 0])
+            go[:, 0] &= ~(in_the_way & (gap < 1.6))
+        else:
+            first, second = self.lower_waypoints
+            before_first = (target[:, 0] < first[0] + 0.3) & (target[:, 1] > first[1] + 0.5)
+            points[:, 0] = np.where(
+                before_first[:, None], first, np.where((target[:, 0] < second[0] - 0.3)[:, None], second, w.goal[:, 0])
+            )
+        linear, rotation = walk_to(w, points, go)
+        sideways = strafe != NO_MOVE
+        linear[:, 0] = np.where(sideways & go[:, 0], strafe, linear[:, 0])
+        rotation[:, 0] = np.where(sideways, NO_TURN, rotation[:, 0])
+        action = np.zeros((w.num_envs, w.n_agents, 3), dtype=np.int64)
+        action[..., 0], action[..., 1], action[:, 0, 2] = linear, rotation, voice
+        return action
+
+    def __call__(self, td: TensorDictBase) -> TensorDictBase:
+        return td.set(("agents", "action"), torch.from_numpy(self.actions()))
+
+
+@dataclasses.dataclass(frozen=True)
+class Demonstrator:
+    """A named demonstrator: how to build it on an environment, and whether it calls (one that
+    does cannot demonstrate where the voice reminder is masked)."""
+
+    build: Callable[[InduceNavEnv], Policy]
+    calls: bool
+
+
+#: Demonstrators by name (`imitation.demonstrator`).
+DEMONSTRATORS = {
+    "s3_scripted": Demonstrator(s3_demonstrator, calls=True),
+    "s2_corridor": Demonstrator(lambda env: S2Demonstrator(env, "corridor"), calls=True),
+    "s2_lower_route": Demonstrator(lambda env: S2Demonstrator(env, "lower"), calls=False),
+}

@@ -47,7 +47,7 @@ def record_demonstrations(
     if demonstrator not in DEMONSTRATORS:
         raise ConfigError(f"imitation.demonstrator={demonstrator!r} is not allowed: one of {sorted(DEMONSTRATORS)}")
     env = InduceNavEnv(scenario, env_config.replace(spawn="set"), num_envs=episodes, seed=seed)
-    policy = DEMONSTRATORS[demonstrator](env)
+    policy = DEMONSTRATORS[demonstrator].build(env)
     rng = np.random.default_rng(seed)
     keep: list[TensorDict] = []
     running = torch.ones(episodes, dtype=torch.bool)  # each environment records its first episode only
