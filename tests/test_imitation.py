@@ -1,4 +1,4 @@
-"""Behavioural cloning: the scripted S3 demonstrator, its demonstrations, the loss and its place in training."""
+"""Behavioural cloning: the scripted S3 and S2 demonstrators, their demonstrations, the loss and training."""
 
 import math
 
@@ -8,7 +8,19 @@ import torch
 
 from inducenav.envs.torchrl_env import InduceNavEnv
 from inducenav.evaluation.rollout import run_episodes
-from inducenav.evaluation.scripted import SteppingAsideBlockers, s3_demonstrator
+from inducenav.evaluation.scripted import (
+    BACKWARD,
+    COUNTER_CLOCKWISE,
+    FORWARD,
+    LEFT,
+    NO_MOVE,
+    NO_TURN,
+    S2Demonstrator,
+    SteppingAsideBlockers,
+    give_way,
+    s3_demonstrator,
+    walk_to,
+)
 from inducenav.objectives.behavioral_cloning import BehavioralCloningLoss
 from inducenav.sim import ACTION_NVEC, ConfigError, SimConfig
 from inducenav.training.config import ImitationConfig, algo_config, curiosity_config, model_config
@@ -50,6 +62,84 @@ def test_the_blockers_back_away_only_while_called():
     assert (blockers.actions()[0, 1:, 0] == 2).all() and (blockers.actions()[0, 0] == 0).all()
     with pytest.raises(ValueError, match="clearance"):
         SteppingAsideBlockers(env, clearance=0.0)
+
+
+@pytest.mark.parametrize("scenario", ["s2_2", "s2_1"])
+def test_the_s2_corridor_demonstrator_calls_once_and_blue_makes_way(scenario):
+    config = SimConfig.default()
+    env = InduceNavEnv(scenario, config, num_envs=1)
+    log = run_episodes(S2Demonstrator(env, "corridor"), scenario, config, 1, env=env)
+    r = log.records[0]
+    assert r["success"] and r["convergence_time"] == pytest.approx(9.4)
+    assert not any(r[f"crashed_{i}"] for i in range(5))
+    assert r["voice_reminders_0"] == 1 and r["inducer_successes_0"] == 1  # 1 m closer in the event, farther goal
+    assert r["inducee_events_1"] == 1  # blue heard it; it steps only 0.5 m, short of the 1 m the rule asks
+    assert sum(r[f"voice_reminders_{i}"] for i in range(1, 5)) == 0
+
+
+def test_the_s2_lower_route_demonstrator_never_calls_and_blue_stays():
+    config = SimConfig.default(inducement={"enabled": False})
+    env = InduceNavEnv("s2_2", config, num_envs=1)
+    demonstrator = S2Demonstrator(env, "lower")
+    env.reset()
+    assert (demonstrator.actions()[0, 1] == 0).all()  # blue, on its goal, stands
+    log = run_episodes(demonstrator, "s2_2", config, 1, env=env)
+    r = log.records[0]
+    # about 20.7 m round the U of walls (the corridor's straight line is 12 m) at 1.4 m/s, and turns
+    assert r["success"] and r["convergence_time"] == pytest.approx(15.4)
+    assert r["path_length_1"] == 0.0 and r["voice_reminders_0"] == 0
+    assert not any(r[f"crashed_{i}"] for i in range(5))
+
+
+def test_the_s2_demonstrator_refuses_a_route_it_does_not_know_and_other_layouts():
+    env = InduceNavEnv("s2_2", SimConfig.default(), num_envs=1)
+    with pytest.raises(ValueError, match="route='upper' is not allowed"):
+        S2Demonstrator(env, "upper")
+    with pytest.raises(ValueError, match="5 agents, the scenario has 3"):
+        S2Demonstrator(InduceNavEnv("s3", SimConfig.default(), num_envs=1), "corridor")
+
+
+def one_agent_world(heading_deg):
+    env = InduceNavEnv("s1", SimConfig.default(), num_envs=1)
+    env.reset()
+    w = env.world
+    w.pos[0, 0], w.heading[0, 0] = (0.0, 0.0), math.radians(heading_deg)
+    return w
+
+
+@pytest.mark.parametrize(
+    ("point", "linear", "rotation"),
+    [
+        ((3.0, 0.0), FORWARD, NO_TURN),  # straight ahead
+        ((3.0, 0.5), FORWARD, COUNTER_CLOCKWISE),  # 9.5 deg left: more than half a 12-degree turn step
+        ((3.0, 0.1), FORWARD, NO_TURN),  # 1.9 deg: within half a step, no turn
+        ((0.0, 3.0), NO_MOVE, COUNTER_CLOCKWISE),  # 90 deg left, far: turn in place
+        ((0.0, 0.2), LEFT, NO_TURN),  # close: step sideways, no turn
+        ((-1.0, 0.0), BACKWARD, NO_TURN),  # a metre behind: walk backward
+        ((-3.0, 0.2), NO_MOVE, COUNTER_CLOCKWISE),  # far behind (176 deg left): turn round in place
+        ((0.05, 0.05), NO_MOVE, NO_TURN),  # within the 0.1 m of arriving
+    ],
+)
+def test_walk_to_chooses_by_hand_computed_cases(point, linear, rotation):
+    w = one_agent_world(0.0)
+    points = w.pos.copy()
+    points[0, 0] = point
+    go = np.zeros((1, w.n_agents), dtype=bool)
+    go[0, 0] = True
+    lin, rot = walk_to(w, points, go)
+    assert (lin[0, 0], rot[0, 0]) == (linear, rotation)
+    assert (lin[0, 1:] == NO_MOVE).all() and (rot[0, 1:] == NO_TURN).all()  # no go: stand
+
+
+def test_give_way_holds_the_later_rank_while_an_earlier_one_is_ahead():
+    w = one_agent_world(0.0)
+    w.pos[0, 1], w.heading[0, 1] = (2.0, 0.0), math.pi  # agent 1 faces agent 0, 2 m away
+    w.goal[0, 0], w.goal[0, 1] = (5.0, 0.0), (-5.0, 0.0)
+    assert give_way(w, (0, 1), 3.0)[0, :2].tolist() == [True, False]
+    assert give_way(w, (1, 0), 3.0)[0, :2].tolist() == [False, True]
+    assert give_way(w, (0, 1), 1.5)[0, :2].tolist() == [True, True]  # farther than the distance
+    w.goal[0, 0] = w.pos[0, 0]  # agent 0 stands on its goal: not waited for
+    assert give_way(w, (0, 1), 3.0)[0, :2].tolist() == [True, True]
 
 
 def test_demonstrations_hold_one_sample_per_live_agent_step_with_the_demonstrators_choice():
@@ -171,6 +261,11 @@ def test_the_imitation_group_composes_and_needs_the_voice_reminder():
     assert to_objects(composed("+experiment=s3_inducement"))["imitation"].enabled is False
     with pytest.raises(ConfigError, match="env.inducement.enabled=false"):
         to_objects(composed("+experiment=s3_no_inducement", "imitation=s3_scripted"))
+    # the lower route never calls: it may demonstrate the experiment without inducement
+    silent = to_objects(composed("+experiment=s2_2_no_inducement", "imitation=s2_lower_route"))
+    assert silent["imitation"].demonstrator == "s2_lower_route" and not silent["env"].inducement.enabled
+    with pytest.raises(ConfigError, match=r"'s2_corridor' calls .* does not call \(\['s2_lower_route'\]\)"):
+        to_objects(composed("+experiment=s2_2_no_inducement", "imitation=s2_corridor"))
 
 
 def test_a_killed_run_with_imitation_resumes_to_the_same_weights(tmp_path):
