@@ -91,10 +91,21 @@ def test_the_s2_lower_route_demonstrator_never_calls_and_blue_stays():
     assert not any(r[f"crashed_{i}"] for i in range(5))
 
 
+def test_the_s2_upper_route_demonstrator_gives_way_to_the_upper_group_in_s2_1_only():
+    config = SimConfig.default(inducement={"enabled": False})
+    env = InduceNavEnv("s2_1", config, num_envs=1)
+    r = run_episodes(S2Demonstrator(env, "upper"), "s2_1", config, 1, env=env).records[0]
+    assert r["success"] and r["convergence_time"] == pytest.approx(12.9)
+    assert r["path_length_1"] == 0.0 and r["voice_reminders_0"] == 0
+    # S2-2 closes the upper route: a run cloning it there is refused before training
+    with pytest.raises(ConfigError, match="'s2_upper_route' converges in 0% .* imitation.min_success"):
+        trainer_on("s2_2", ImitationConfig(enabled=True, demonstrator="s2_upper_route", episodes=2), inducement=False)
+
+
 def test_the_s2_demonstrator_refuses_a_route_it_does_not_know_and_other_layouts():
     env = InduceNavEnv("s2_2", SimConfig.default(), num_envs=1)
-    with pytest.raises(ValueError, match="route='upper' is not allowed"):
-        S2Demonstrator(env, "upper")
+    with pytest.raises(ValueError, match="route='middle' is not allowed"):
+        S2Demonstrator(env, "middle")
     with pytest.raises(ValueError, match="5 agents, the scenario has 3"):
         S2Demonstrator(InduceNavEnv("s3", SimConfig.default(), num_envs=1), "corridor")
 
@@ -264,7 +275,8 @@ def test_the_imitation_group_composes_and_needs_the_voice_reminder():
     # the lower route never calls: it may demonstrate the experiment without inducement
     silent = to_objects(composed("+experiment=s2_2_no_inducement", "imitation=s2_lower_route"))
     assert silent["imitation"].demonstrator == "s2_lower_route" and not silent["env"].inducement.enabled
-    with pytest.raises(ConfigError, match=r"'s2_corridor' calls .* does not call \(\['s2_lower_route'\]\)"):
+    silent_ones = r"does not call \(\['s2_lower_route', 's2_upper_route'\]\)"
+    with pytest.raises(ConfigError, match=r"'s2_corridor' calls .* " + silent_ones):
         to_objects(composed("+experiment=s2_2_no_inducement", "imitation=s2_corridor"))
 
 

@@ -9,10 +9,10 @@ learned target has not. `benchmarks/s3_scripted_target.py` runs it on trained ru
 With `SteppingAsideBlockers` for the others it is the whole paper solution of S3, scripted: the
 demonstrator that `imitation=s3_scripted` records demonstrations from (`DEMONSTRATORS`).
 
-`S2Demonstrator` scripts both of S2's ways through: the corridor, where the target calls and blue
-steps aside (the paper's inducement solution), and the long lower route, without a call (the
-only way through without inducement in S2-2), so that cloning can be given to both variants of
-the comparison alike.
+`S2Demonstrator` scripts S2's ways through: the corridor, where the target calls and blue steps
+aside (the paper's inducement solution), and, without a call, the upper route among the upper
+group (S2-1's way without inducement) or the long lower route (the only one in S2-2), so that
+cloning can be given to both variants of a comparison alike.
 """
 
 from __future__ import annotations
@@ -192,6 +192,9 @@ def give_way(world, priority: tuple[int, ...], distance: float) -> np.ndarray:
     return go
 
 
+ROUTES = ("corridor", "lower", "upper")
+
+
 class S2Demonstrator:
     """S2's set spawn solved by script, along `route`:
 
@@ -201,9 +204,12 @@ class S2Demonstrator:
       and walks to `aside` (up against the corridor's upper wall, its narrow side across) and walks
       back to its goal once the target is 1.5 m past it;
     - `"lower"` (without inducement): the target walks under the U of walls through `lower_waypoints`
-      and never calls; blue stays on its goal.
+      and never calls; blue stays on its goal;
+    - `"upper"` (without inducement, S2-1 only: S2-2 closes it): the target walks over the corridor
+      through `upper_waypoints`, above agent 4's goal and below 2's and 3's, giving way to the upper
+      group (last in the order); blue stays on its goal.
 
-    In both the upper group (agents 2-4, whose straight paths cross) walks straight to its goals,
+    In each the upper group (agents 2-4, whose straight paths cross) walks straight to its goals,
     giving way in the order `priority` (`give_way`). Memoryless: every choice is read off the
     world's state (the target has called when `reminders_used[:, 0] > 0`). Reads `env.world`.
     """
@@ -216,22 +222,24 @@ class S2Demonstrator:
         lane_y: float = -0.47,
         aside: tuple[float, float] = (0.0, 0.5),
         lower_waypoints: tuple[tuple[float, float], tuple[float, float]] = ((-3.3, -6.5), (3.3, -6.5)),
+        upper_waypoints: tuple[tuple[float, float], tuple[float, float]] = ((-2.0, 3.4), (3.0, 3.4)),
         priority: tuple[int, ...] = (4, 2, 3),
         give_way_distance: float = 3.0,
     ) -> None:
-        if route not in ("corridor", "lower"):
-            raise ValueError(f"route={route!r} is not allowed: 'corridor' or 'lower'")
+        if route not in ROUTES:
+            raise ValueError(f"route={route!r} is not allowed: one of {ROUTES}")
         if env.world.n_agents != 5:
             raise ValueError(f"S2's demonstrator scripts 5 agents, the scenario has {env.world.n_agents}")
         self.env, self.route = env, route
         self.lane_y, self.aside = float(lane_y), np.asarray(aside, dtype=float)
-        self.lower_waypoints = np.asarray(lower_waypoints, dtype=float)
+        self.waypoints = np.asarray(lower_waypoints if route == "lower" else upper_waypoints, dtype=float)
         self.priority, self.give_way_distance = tuple(priority), float(give_way_distance)
 
     def actions(self) -> np.ndarray:
         """`[num_envs, 5, 3]` branch choices for the world's current state."""
         w = self.env.world
-        points, go = w.goal.copy(), w.alive & give_way(w, self.priority, self.give_way_distance)
+        order = self.priority + ((0,) if self.route == "upper" else ())  # the target gives way last
+        points, go = w.goal.copy(), w.alive & give_way(w, order, self.give_way_distance)
         target, blue = w.pos[:, 0], w.pos[:, 1]
         strafe = np.zeros(w.num_envs, dtype=np.int64)  # the target's sideways step, NO_MOVE for none
         voice = np.zeros(w.num_envs, dtype=np.int64)
@@ -250,8 +258,11 @@ class S2Demonstrator:
             points[:, 0] = np.where(in_lane[:, None], ahead, w.goal[:, 0])
             go[:, 0] &= ~(in_the_way & (gap < 1.6))
         else:
-            first, second = self.lower_waypoints
-            before_first = (target[:, 0] < first[0] + 0.3) & (target[:, 1] > first[1] + 0.5)
+            first, second = self.waypoints
+            if self.route == "lower":
+                before_first = (target[:, 0] < first[0] + 0.3) & (target[:, 1] > first[1] + 0.5)
+            else:
+                before_first = target[:, 0] < first[0] - 0.3
             points[:, 0] = np.where(
                 before_first[:, None], first, np.where((target[:, 0] < second[0] - 0.3)[:, None], second, w.goal[:, 0])
             )
@@ -281,4 +292,5 @@ DEMONSTRATORS = {
     "s3_scripted": Demonstrator(s3_demonstrator, calls=True),
     "s2_corridor": Demonstrator(lambda env: S2Demonstrator(env, "corridor"), calls=True),
     "s2_lower_route": Demonstrator(lambda env: S2Demonstrator(env, "lower"), calls=False),
+    "s2_upper_route": Demonstrator(lambda env: S2Demonstrator(env, "upper"), calls=False),
 }
