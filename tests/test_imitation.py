@@ -73,7 +73,7 @@ def test_the_s2_corridor_demonstrator_calls_once_and_blue_makes_way(scenario):
     assert r["success"] and r["convergence_time"] == pytest.approx(9.4)
     assert not any(r[f"crashed_{i}"] for i in range(5))
     assert r["voice_reminders_0"] == 1 and r["inducer_successes_0"] == 1  # 1 m closer in the event, farther goal
-    assert r["inducee_events_1"] == 1  # blue heard it; it steps only 0.5 m, short of the 1 m the rule asks
+    assert r["inducee_events_1"] == 1  # blue heard it; it steps only about 0.4 m, short of the 1 m the rule asks
     assert sum(r[f"voice_reminders_{i}"] for i in range(1, 5)) == 0
 
 
