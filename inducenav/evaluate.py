@@ -27,9 +27,7 @@ from pathlib import Path
 from tensordict import TensorDictBase
 
 from inducenav.evaluation.cli import UsageError, agent_list, nonnegative_int, parse_args, parse_bool, positive_int
-from inducenav.sim import ACTION_NVEC
-
-VOICE_BRANCH = len(ACTION_NVEC) - 1  # the action branch of the voice reminder (0 = none)
+from inducenav.sim import INDUCE_BRANCH
 
 OPTIONS = {
     "episodes": (positive_int, "number of episodes, default 1000"),
@@ -54,7 +52,7 @@ def silenced(policy: Callable[[TensorDictBase], TensorDictBase], agents: Sequenc
     def act(td: TensorDictBase) -> TensorDictBase:
         td = policy(td)
         action = td.get(("agents", "action")).clone()
-        action[..., index, VOICE_BRANCH] = 0
+        action[..., index, INDUCE_BRANCH] = 0
         return td.set(("agents", "action"), action)
 
     return act

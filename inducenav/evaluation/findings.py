@@ -72,9 +72,8 @@ def _comparison(summaries: Summaries, situation: str, metric: str, low: str, hig
     if a is None or b is None:
         absent = " or ".join(VARIANT_LABELS[v] for v, s in ((low, a), (high, b)) if s is None)
         return MISSING, f"no tested {_short(situation)} {absent} experiment"
-    return lower(
-        a, b
-    ), f"{label} {_text(a, metric)} ({VARIANT_LABELS[low]}) vs {_text(b, metric)} ({VARIANT_LABELS[high]})"
+    ours = f"{label} {_text(a, metric)} ({VARIANT_LABELS[low]}) vs {_text(b, metric)} ({VARIANT_LABELS[high]})"
+    return lower(a, b), ours
 
 
 def _s1_no_gain(summaries: Summaries) -> tuple[str, str]:

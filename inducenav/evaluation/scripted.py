@@ -26,6 +26,7 @@ from tensordict import TensorDictBase
 
 from inducenav.envs.torchrl_env import InduceNavEnv
 from inducenav.evaluation.rollout import Policy
+from inducenav.sim import INDUCE_BRANCH
 from inducenav.sim.geometry import wrap_angle
 
 FORWARD, NO_MOVE, BACKWARD, LEFT, RIGHT = 1, 0, 2, 3, 4
@@ -87,7 +88,7 @@ class InducingTarget:
         action = np.zeros((w.num_envs, 3), dtype=np.int64)
         action[:, 0] = np.where(stop, NO_MOVE, FORWARD)
         action[:, 1] = np.where(call_now & self.stop_to_call, NO_TURN, turn)
-        action[:, 2] = np.where(call_now | in_zone, VOICE, 0)  # presses after the first do nothing
+        action[:, INDUCE_BRANCH] = np.where(call_now | in_zone, VOICE, 0)  # presses after the first do nothing
         return action
 
     def __call__(self, td: TensorDictBase) -> TensorDictBase:
@@ -180,15 +181,16 @@ def give_way(world, priority: tuple[int, ...], distance: float) -> np.ndarray:
     within `distance` metres and within 60 degrees of its heading, not yet on its goal: it stands
     until that one is past. Ranked agents never wait for later ones, so the order cannot deadlock;
     one on its goal stays there and is not waited for (in S2 no goal lies on another's path)."""
-    go = np.ones((world.num_envs, world.n_agents), dtype=bool)
+    rank = np.full(world.n_agents, len(priority))  # unranked agents neither wait nor are waited for
+    rank[list(priority)] = np.arange(len(priority))
+    earlier = (rank[None, :] < rank[:, None]) & (rank[:, None] < len(priority))  # [i, j]: j ranks before i
     forward = np.stack([np.cos(world.heading), np.sin(world.heading)], axis=-1)
+    rel = world.pos[:, None, :, :] - world.pos[:, :, None, :]  # [B, i, j, 2]: from i to j
+    d = np.linalg.norm(rel, axis=-1)
+    ahead = (rel * forward[:, :, None, :]).sum(-1) > 0.5 * d
     moving = world.alive & ~world._on_goal()
-    for rank, i in enumerate(priority):
-        for j in priority[:rank]:
-            rel = world.pos[:, j] - world.pos[:, i]
-            d = np.linalg.norm(rel, axis=-1)
-            ahead = (rel * forward[:, i]).sum(-1) > 0.5 * d
-            go[:, i] &= ~(moving[:, j] & (d < distance) & ahead)
+    blocked = earlier[None] & moving[:, None, :] & (d < distance) & ahead
+    go = ~blocked.any(-1)
     return go
 
 
@@ -272,7 +274,7 @@ class S2Demonstrator:
         linear[:, 0] = np.where(sideways & go[:, 0], strafe, linear[:, 0])
         rotation[:, 0] = np.where(sideways, NO_TURN, rotation[:, 0])
         action = np.zeros((w.num_envs, w.n_agents, 3), dtype=np.int64)
-        action[..., 0], action[..., 1], action[:, 0, 2] = linear, rotation, voice
+        action[..., 0], action[..., 1], action[:, 0, INDUCE_BRANCH] = linear, rotation, voice
         return action
 
     def __call__(self, td: TensorDictBase) -> TensorDictBase:

@@ -2,10 +2,11 @@
 
 from inducenav.sim.config import RAY_TAGS, ConfigError, SimConfig, resolve_config
 from inducenav.sim.scenario import Scenario, ScenarioError, available_scenarios, load_scenario
-from inducenav.sim.world import ACTION_NVEC, VOICE_INDEX, StepResult, World
+from inducenav.sim.world import ACTION_NVEC, INDUCE_BRANCH, VOICE_INDEX, StepResult, World
 
 __all__ = [
     "ACTION_NVEC",
+    "INDUCE_BRANCH",
     "RAY_TAGS",
     "ConfigError",
     "Scenario",

@@ -22,6 +22,7 @@ LINEAR_CHOICES = 5  # none, forward, backward, left, right
 ROTATION_CHOICES = 3  # none, clockwise, counter-clockwise
 INDUCE_CHOICES = 2  # none, voice reminder
 ACTION_NVEC = (LINEAR_CHOICES, ROTATION_CHOICES, INDUCE_CHOICES)
+INDUCE_BRANCH = 2  # the voice reminder's action branch (after linear and rotation)
 VOICE_INDEX = LINEAR_CHOICES + ROTATION_CHOICES + 1  # "voice reminder" in the flat, concatenated mask
 
 N_TAGS = len(RAY_TAGS)
@@ -296,7 +297,7 @@ class World:
         alive_before = self.alive.copy()
         reward = np.zeros((self.num_envs, self.n_agents))
 
-        self._start_reminders(actions[..., 2] == 1)
+        self._start_reminders(actions[..., INDUCE_BRANCH] == 1)
         shaping = rewards.goal_progress_per_metre
         step_aside = rewards.inducee_separation_per_metre
         if step_aside:
