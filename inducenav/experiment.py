@@ -12,6 +12,7 @@ not redone, an unfinished one restarts from its last checkpoint.
 
 from __future__ import annotations
 
+import fcntl
 import json
 import os
 import platform
@@ -20,7 +21,7 @@ import subprocess
 import time
 from importlib import metadata
 from pathlib import Path
-from typing import Any
+from typing import Any, TextIO
 
 import numpy as np
 import torch
@@ -162,6 +163,35 @@ def initial_checkpoints(path: str | Path) -> Path:
     )
 
 
+LOCK_FILE = ".lock"
+
+
+def lock_run_dir(run_dir: Path) -> TextIO:
+    """Hold `run_dir/.lock` exclusively while this process runs there; returns the open lock file.
+
+    Why: two processes training in one run folder (a resume started while the run still trains, a
+    study restarted beside its first invocation) would interleave checkpoints and results. The
+    second is refused before it writes anything. An OS lock (`flock`), so a killed process never
+    leaves a stale one behind.
+    """
+    handle = open(run_dir / LOCK_FILE, "a+")
+    try:
+        fcntl.flock(handle, fcntl.LOCK_EX | fcntl.LOCK_NB)
+    except OSError:
+        handle.seek(0)
+        holder = handle.read().strip() or "another process"
+        handle.close()
+        raise ConfigError(
+            f"run folder {str(run_dir)!r} is in use by {holder}: one process at a time may train or resume "
+            "there; wait for it to end (or stop it) and resume then"
+        ) from None
+    handle.seek(0)
+    handle.truncate()
+    handle.write(f"process {os.getpid()} on {platform.node()}\n")
+    handle.flush()
+    return handle
+
+
 def run_experiment(cfg: DictConfig, run_dir: str | Path) -> float:
     """Run (or resume) the protocol; returns the test success rate (the sweepers' objective)."""
     run_dir = Path(run_dir)
@@ -179,6 +209,13 @@ def run_experiment(cfg: DictConfig, run_dir: str | Path) -> float:
     init = initial_checkpoints(cfg.init_from) if cfg.get("init_from") and not first_stage_begun else None
     seed_everything(cfg.seed)
     run_dir.mkdir(parents=True, exist_ok=True)
+    with lock_run_dir(run_dir):
+        return _run_protocol(cfg, run_dir, trainer, objs, init, progress)
+
+
+def _run_protocol(cfg: DictConfig, run_dir: Path, trainer, objs: dict, init: Path | None, progress: bool) -> float:
+    """The stages and the test in a run folder this process holds: a finished stage is not redone, a
+    begun one resumes from its checkpoints, the test runs once."""
     if not (run_dir / "config.yaml").exists():
         if cfg.get("init_from"):  # saved absolute: a resume from another directory finds the same source
             cfg.init_from = str(Path(cfg.init_from).resolve())

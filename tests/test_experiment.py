@@ -79,6 +79,35 @@ def test_resume_does_not_redo_finished_stages(smoke_run):
     assert value == old["success_rate"]["mean"]  # the same weights give the same test
 
 
+def test_a_second_process_on_a_busy_run_folder_is_refused_before_it_writes(smoke_run):
+    from inducenav.sim import ConfigError
+
+    run_dir, _ = smoke_run
+    (run_dir / "test" / "metrics.json").rename(run_dir / "test" / "metrics.kept.json")
+    holder = subprocess.Popen(  # another process holding the folder, as a run still training there would
+        [
+            sys.executable,
+            "-c",
+            f"from pathlib import Path; from inducenav.experiment import lock_run_dir; "
+            f"lock = lock_run_dir(Path({str(run_dir)!r})); print('held', flush=True); input()",
+        ],
+        stdin=subprocess.PIPE,
+        stdout=subprocess.PIPE,
+        text=True,
+    )
+    try:
+        assert holder.stdout.readline().strip() == "held"
+        with pytest.raises(ConfigError, match=rf"run folder '{run_dir}' is in use by process {holder.pid} on "):
+            run_experiment(composed(f"resume={run_dir}"), "/nonexistent/ignored")
+        assert not (run_dir / "test" / "metrics.json").exists()  # the refused resume did not test
+    finally:
+        holder.communicate("\n", timeout=60)
+    assert holder.returncode == 0
+    # once that process has ended (however it ended: the OS drops the lock) the folder resumes
+    value = run_experiment(composed(f"resume={run_dir}"), "/nonexistent/ignored")
+    assert value == json.loads((run_dir / "test" / "metrics.kept.json").read_text())["success_rate"]["mean"]
+
+
 def test_load_policy_from_a_run_folder(smoke_run):
     run_dir, _ = smoke_run
     policy, scenario, env_config, found = load_policy(run_dir)

@@ -1,6 +1,7 @@
 """Behavioural cloning: the scripted S3 and S2 demonstrators, their demonstrations, the loss and training."""
 
 import math
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -108,6 +109,81 @@ def test_the_s2_demonstrator_refuses_a_route_it_does_not_know_and_other_layouts(
         S2Demonstrator(env, "middle")
     with pytest.raises(ValueError, match="5 agents, the scenario has 3"):
         S2Demonstrator(InduceNavEnv("s3", SimConfig.default(), num_envs=1), "corridor")
+
+
+def test_each_demonstrators_conf_file_lists_its_options_with_the_scripts_defaults():
+    # conf/imitation/<name>.yaml is where a run reads the geometry from: it must name every option the
+    # demonstrator takes, with the value the script uses when built without it (no drift between the two).
+    import inspect
+
+    from inducenav.evaluation.scripted import DEMONSTRATORS
+    from inducenav.training.config import load_group
+
+    conf = Path(__file__).resolve().parents[1] / "conf" / "imitation"
+    groups = [load_group("imitation", f.stem) for f in sorted(conf.glob("*.yaml")) if f.stem != "off"]
+    files = {group["demonstrator"]: group for group in groups}
+    assert set(files) == set(DEMONSTRATORS) and len(groups) == len(files)
+    for name, demonstrator in DEMONSTRATORS.items():
+        options = files[name]["options"]
+        assert sorted(options) == sorted(demonstrator.options), name
+        build = demonstrator.build
+        signature = inspect.signature(build.func if hasattr(build, "func") else build)
+        for key, value in options.items():
+            default = signature.parameters[key].default
+            assert np.allclose(np.asarray(value, dtype=float), np.asarray(default, dtype=float)), (name, key)
+
+
+def test_the_demonstrators_geometry_comes_from_its_options():
+    from inducenav.evaluation.scripted import DEMONSTRATORS
+
+    def blues_highest_y(**options):
+        env = InduceNavEnv("s2_2", SimConfig.default(), num_envs=1)
+        demonstrator = DEMONSTRATORS["s2_corridor"].build(env, **options)
+        env.reset()
+        highest = -np.inf
+        for _ in range(100):
+            env.world.step(demonstrator.actions())
+            highest = max(highest, env.world.pos[0, 1, 1])
+        return highest
+
+    # blue stops within 0.1 m of the aside point, short of it in y (it arrives at a slant)
+    assert 0.4 < blues_highest_y() < 0.5 < blues_highest_y(aside=[0.0, 0.6]) < 0.6
+    # the option reaches the recording too: S3's target presses as long, but later
+    first = record_demonstrations("s3", SimConfig.default(), "s3_scripted", episodes=1)
+    later = record_demonstrations("s3", SimConfig.default(), "s3_scripted", episodes=1, options={"call_distance": 5.9})
+    presses = [torch.nonzero(d.samples.get(("agents", "action"))[:, 0, 2] == 1).flatten() for d in (first, later)]
+    assert len(presses[0]) == len(presses[1]) == 7 and (presses[1] > presses[0]).all()
+
+
+@pytest.mark.parametrize(
+    ("demonstrator", "options", "message"),
+    [
+        ("s2_corridor", {"aside": [0.0, 0.5, 1.0]}, r"aside=\[0.0, 0.5, 1.0\] must be \[x, y\]"),
+        ("s2_lower_route", {"lower_waypoints": [[-3.3, -6.5]]}, r"lower_waypoints=.* must be \[\[x, y\], \[x, y\]\]"),
+        ("s2_corridor", {"priority": [4, 4, 3]}, "must list distinct agents among 1-4"),
+        ("s2_upper_route", {"give_way_distance": 0.0}, "give_way_distance=0.0 must be > 0"),
+        ("s3_scripted", {"call_distance": -1.0}, "call_distance=-1.0 must be > 0"),
+        ("s2_corridor", {"lower_waypoints": [[0, 0], [1, 1]]}, r"\['lower_waypoints'\] not allowed: .* \['aside', "),
+    ],
+)
+def test_bad_demonstrator_options_are_refused_naming_the_option(demonstrator, options, message):
+    scenario = "s3" if demonstrator == "s3_scripted" else "s2_2"
+    refused = rf"imitation.demonstrator='{demonstrator}' with imitation.options=.*{message}"
+    with pytest.raises(ConfigError, match=refused):
+        record_demonstrations(scenario, SimConfig.default(), demonstrator, episodes=1, options=options)
+
+
+def test_options_of_another_demonstrator_are_refused_when_the_config_is_read():
+    from inducenav.config import to_objects
+
+    corridor = ("+experiment=s2_2_inducement", "imitation=s2_corridor")
+    options = to_objects(composed(*corridor))["imitation"].options
+    assert options["aside"] == [0.0, 0.5] and options["lane_y"] == -0.47
+    refused = r"imitation.options for imitation.demonstrator='s2_lower_route': \['aside', 'lane_y'\] not allowed"
+    with pytest.raises(ConfigError, match=refused):
+        to_objects(composed(*corridor, "imitation.demonstrator=s2_lower_route"))
+    moved = to_objects(composed(*corridor, "imitation.options.aside=[0.0,0.6]"))
+    assert moved["imitation"].options["aside"] == [0.0, 0.6]
 
 
 def one_agent_world(heading_deg):

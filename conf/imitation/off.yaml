@@ -8,3 +8,4 @@ strength: 0.5               # weight of the imitation loss
 steps: 0                    # env-steps over which the strength falls linearly to 0 (0: constant)
 batch_size: 256             # demonstration agent-steps per minibatch
 min_success: 0.9            # refuse demonstrations whose own episodes converge less often than this
+options: {}                 # the demonstrator's geometry (each demonstrator's file lists its own)

@@ -9,3 +9,7 @@ defaults:
 
 enabled: true
 demonstrator: s2_lower_route
+options:                    # the script's geometry (metres)
+  lower_waypoints: [[-3.3, -6.5], [3.3, -6.5]]  # the target's way under the U of walls
+  priority: [4, 2, 3]       # the upper group's right of way, first to last
+  give_way_distance: 3.0    # an agent waits while one ranked before it is this close ahead and not on its goal

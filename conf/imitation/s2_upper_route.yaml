@@ -10,3 +10,7 @@ defaults:
 
 enabled: true
 demonstrator: s2_upper_route
+options:                    # the script's geometry (metres)
+  upper_waypoints: [[-2.0, 3.4], [3.0, 3.4]]    # the target's way over the corridor, among the upper group
+  priority: [4, 2, 3]       # the upper group's right of way, first to last (the target last of all)
+  give_way_distance: 3.0    # an agent waits while one ranked before it is this close ahead and not on its goal

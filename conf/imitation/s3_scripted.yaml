@@ -9,3 +9,6 @@ defaults:
   - _self_
 
 enabled: true
+options:                    # the script's geometry (metres)
+  call_distance: 6.3        # the target calls this far from its goal: 1.3 m before the door
+  call_zone: 1.0            # and keeps pressing for this far on, so that the call is a stretch of states

@@ -18,7 +18,9 @@ cloning can be given to both variants of a comparison alike.
 from __future__ import annotations
 
 import dataclasses
-from collections.abc import Callable
+import functools
+from collections.abc import Callable, Mapping
+from typing import Any
 
 import numpy as np
 import torch
@@ -138,12 +140,16 @@ class SteppingAsideBlockers:
         return td.set(("agents", "action"), torch.from_numpy(self.actions()))
 
 
-def s3_demonstrator(env: InduceNavEnv) -> InducingTarget:
-    """S3's paper solution, scripted: the target calls 1.3 m before the door without stopping (and
-    keeps pressing, which does nothing more, for the next metre, so that the call is not a single
-    state among hundreds); the blockers step aside for the event and return once it is past (6.8 s
-    on the set spawn)."""
-    return InducingTarget(env, SteppingAsideBlockers(env), call_distance=6.3, call_zone=1.0, stop_to_call=False)
+def s3_demonstrator(env: InduceNavEnv, *, call_distance: float = 6.3, call_zone: float = 1.0) -> InducingTarget:
+    """S3's paper solution, scripted: the target calls `call_distance` from its goal, 1.3 m before the
+    door, without stopping (and keeps pressing, which does nothing more, for the next `call_zone`
+    metres, so that the call is not a single state among hundreds); the blockers step aside for the
+    event and return once it is past (6.8 s on the set spawn)."""
+    if not call_distance > 0 or not call_zone >= 0:
+        raise ValueError(f"call_distance={call_distance!r} must be > 0 and call_zone={call_zone!r} >= 0 (metres)")
+    return InducingTarget(
+        env, SteppingAsideBlockers(env), call_distance=call_distance, call_zone=call_zone, stop_to_call=False
+    )
 
 
 def walk_to(
@@ -188,7 +194,7 @@ def give_way(world, priority: tuple[int, ...], distance: float) -> np.ndarray:
     rel = world.pos[:, None, :, :] - world.pos[:, :, None, :]  # [B, i, j, 2]: from i to j
     d = np.linalg.norm(rel, axis=-1)
     ahead = (rel * forward[:, :, None, :]).sum(-1) > 0.5 * d
-    moving = world.alive & ~world._on_goal()
+    moving = world.alive & ~world.on_goal()
     blocked = earlier[None] & moving[:, None, :] & (d < distance) & ahead
     go = ~blocked.any(-1)
     return go
@@ -234,9 +240,14 @@ class S2Demonstrator:
         if env.world.n_agents != 5:
             raise ValueError(f"S2's demonstrator scripts 5 agents, the scenario has {env.world.n_agents}")
         self.env, self.route = env, route
-        self.lane_y, self.aside = float(lane_y), np.asarray(aside, dtype=float)
-        self.waypoints = np.asarray(lower_waypoints if route == "lower" else upper_waypoints, dtype=float)
-        self.priority, self.give_way_distance = tuple(priority), float(give_way_distance)
+        self.lane_y, self.aside = float(lane_y), _points("aside", aside, (2,))
+        waypoints = ("lower_waypoints", lower_waypoints) if route == "lower" else ("upper_waypoints", upper_waypoints)
+        self.waypoints = _points(*waypoints, (2, 2))
+        if sorted(priority) != sorted(set(priority)) or not set(priority) <= {1, 2, 3, 4}:
+            raise ValueError(f"priority={list(priority)!r} must list distinct agents among 1-4 (the target goes last)")
+        if not give_way_distance > 0:
+            raise ValueError(f"give_way_distance={give_way_distance!r} must be > 0 (metres)")
+        self.priority, self.give_way_distance = tuple(int(a) for a in priority), float(give_way_distance)
 
     def actions(self) -> np.ndarray:
         """`[num_envs, 5, 3]` branch choices for the world's current state."""
@@ -281,19 +292,46 @@ class S2Demonstrator:
         return td.set(("agents", "action"), torch.from_numpy(self.actions()))
 
 
+def _points(name: str, value, shape: tuple[int, ...]) -> np.ndarray:
+    try:
+        points = np.asarray(value, dtype=float)
+    except (TypeError, ValueError):
+        points = None
+    if points is None or points.shape != shape or not np.isfinite(points).all():
+        what = "[x, y]" if shape == (2,) else "[[x, y], [x, y]]"
+        raise ValueError(f"{name}={value!r} must be {what} (metres)")
+    return points
+
+
 @dataclasses.dataclass(frozen=True)
 class Demonstrator:
-    """A named demonstrator: how to build it on an environment, and whether it calls (one that
-    does cannot demonstrate where the voice reminder is masked)."""
+    """A named demonstrator: how to build it on an environment (`build(env, **options)`), whether it
+    calls (one that does cannot demonstrate where the voice reminder is masked), and the keyword
+    `options` of its geometry that `imitation.options` may set (`conf/imitation/<name>.yaml` lists them
+    with their values)."""
 
-    build: Callable[[InduceNavEnv], Policy]
+    build: Callable[..., Policy]
     calls: bool
+    options: tuple[str, ...] = ()
 
+    def check_options(self, options: Mapping[str, Any]) -> None:
+        unknown = sorted(set(options) - set(self.options))
+        if unknown:
+            raise ValueError(f"{unknown} not allowed: this demonstrator's options are {sorted(self.options)}")
+
+
+_GIVE_WAY = ("priority", "give_way_distance")
 
 #: Demonstrators by name (`imitation.demonstrator`).
 DEMONSTRATORS = {
-    "s3_scripted": Demonstrator(s3_demonstrator, calls=True),
-    "s2_corridor": Demonstrator(lambda env: S2Demonstrator(env, "corridor"), calls=True),
-    "s2_lower_route": Demonstrator(lambda env: S2Demonstrator(env, "lower"), calls=False),
-    "s2_upper_route": Demonstrator(lambda env: S2Demonstrator(env, "upper"), calls=False),
+    "s3_scripted": Demonstrator(s3_demonstrator, calls=True, options=("call_distance", "call_zone")),
+    "s2_corridor": Demonstrator(
+        functools.partial(S2Demonstrator, route="corridor"), calls=True, options=("lane_y", "aside", *_GIVE_WAY)
+    ),
+    "s2_lower_route": Demonstrator(
+        functools.partial(S2Demonstrator, route="lower"), calls=False, options=("lower_waypoints", *_GIVE_WAY)
+    ),
+    "s2_upper_route": Demonstrator(
+        functools.partial(S2Demonstrator, route="upper"), calls=False, options=("upper_waypoints", *_GIVE_WAY)
+    ),
 }

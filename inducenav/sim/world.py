@@ -207,7 +207,7 @@ class World:
                 self.goal_waypoint_distance[idx] = self.geodesic.goal_table(self.goal[idx])
             if self.config.rewards.goal_progress_per_metre:
                 self.progress_distance[idx] = self._measure_progress_distance(idx)
-            on_goal = self._on_goal()
+            on_goal = self.on_goal()
             self._record_arrivals(on_goal, idx_mask=mask)
             self.converge_step[idx] = np.where(on_goal[idx].all(-1), 0, -1)
         return self.observe()
@@ -317,7 +317,7 @@ class World:
             reward += np.where(crashed_now, 0.0, shaping * progress)
         reward += self._advance_events()
 
-        on_goal = self._on_goal()
+        on_goal = self.on_goal()
         reward += np.where(on_goal, rewards.on_goal_per_second * c.dt, 0.0)
         # Agents removed before this step get nothing; one that crashed now gets its penalty only.
         reward = np.where(alive_before, reward, 0.0)
@@ -499,7 +499,8 @@ class World:
             return np.linalg.norm(self.goal[idx] - self.pos[idx], axis=-1)
         return self.geodesic.distance(self.pos[idx], self.goal[idx], self.goal_waypoint_distance[idx])
 
-    def _on_goal(self) -> np.ndarray:
+    def on_goal(self) -> np.ndarray:
+        """`[B, N]` bool: each live agent's centre inside its goal disc (what success and the on-goal reward count)."""
         return (np.linalg.norm(self.goal - self.pos, axis=-1) < self.config.goal_radius) & self.alive
 
     def observe(self) -> dict[str, np.ndarray]:
@@ -511,7 +512,7 @@ class World:
         dist = np.clip(np.linalg.norm(to_goal, axis=-1) / self.room_diagonal, 0.0, 1.0)
         angle = geometry.wrap_angle(np.arctan2(to_goal[..., 1], to_goal[..., 0]) - self.heading) / np.pi
         goal = np.stack([dist, angle], axis=-1).astype(np.float32)
-        status = np.stack([self._on_goal(), inducer & alive, self.inducee()], axis=-1).astype(np.float32)
+        status = np.stack([self.on_goal(), inducer & alive, self.inducee()], axis=-1).astype(np.float32)
         mask = alive[..., None]
         return {
             "rays": np.where(mask[..., None], rays, np.float32(0.0)),

@@ -157,6 +157,7 @@ class ImitationConfig:
     steps: int = 0
     batch_size: int = 256
     min_success: float = 0.9
+    options: dict[str, Any] = dataclasses.field(default_factory=dict)  # the demonstrator's geometry
 
     def validate(self) -> None:
         from inducenav.evaluation.scripted import DEMONSTRATORS
@@ -165,6 +166,10 @@ class ImitationConfig:
             raise ConfigError(
                 f"imitation.demonstrator={self.demonstrator!r} is not allowed: one of {sorted(DEMONSTRATORS)}"
             )
+        try:
+            DEMONSTRATORS[self.demonstrator].check_options(self.options)
+        except ValueError as error:
+            raise ConfigError(f"imitation.options for imitation.demonstrator={self.demonstrator!r}: {error}") from None
         for key in ("episodes", "batch_size"):
             if getattr(self, key) <= 0:
                 raise ConfigError(f"imitation.{key}={getattr(self, key)!r} must be > 0")

@@ -11,6 +11,8 @@ course from the small slips a sampling policy makes.
 from __future__ import annotations
 
 import dataclasses
+from collections.abc import Mapping
+from typing import Any
 
 import numpy as np
 import torch
@@ -42,12 +44,21 @@ def record_demonstrations(
     episodes: int,
     noise: float = 0.0,
     seed: int = 0,
+    options: Mapping[str, Any] | None = None,
 ) -> Demonstrations:
-    """`episodes` full-length episodes of `demonstrator` (a name in `DEMONSTRATORS`) on the set spawn."""
+    """`episodes` full-length episodes of `demonstrator` (a name in `DEMONSTRATORS`, built with the
+    keyword `options` of its geometry) on the set spawn."""
     if demonstrator not in DEMONSTRATORS:
         raise ConfigError(f"imitation.demonstrator={demonstrator!r} is not allowed: one of {sorted(DEMONSTRATORS)}")
+    options = dict(options or {})
     env = InduceNavEnv(scenario, env_config.replace(spawn="set"), num_envs=episodes, seed=seed)
-    policy = DEMONSTRATORS[demonstrator].build(env)
+    try:
+        DEMONSTRATORS[demonstrator].check_options(options)
+        policy = DEMONSTRATORS[demonstrator].build(env, **options)
+    except ValueError as error:
+        raise ConfigError(
+            f"imitation.demonstrator={demonstrator!r} with imitation.options={options!r} cannot run: {error}"
+        ) from error
     rng = np.random.default_rng(seed)
     keep: list[TensorDict] = []
     running = torch.ones(episodes, dtype=torch.bool)  # each environment records its first episode only

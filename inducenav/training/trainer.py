@@ -221,6 +221,7 @@ class POCATrainer:
             episodes=imitation.episodes,
             noise=imitation.noise,
             seed=self.seed,
+            options=imitation.options,
         )
         if demos.success_rate < imitation.min_success:
             raise ConfigError(
