@@ -243,7 +243,7 @@ class S2Demonstrator:
         self.lane_y, self.aside = float(lane_y), _points("aside", aside, (2,))
         waypoints = ("lower_waypoints", lower_waypoints) if route == "lower" else ("upper_waypoints", upper_waypoints)
         self.waypoints = _points(*waypoints, (2, 2))
-        if sorted(priority) != sorted(set(priority)) or not set(priority) <= {1, 2, 3, 4}:
+        if not all(a in (1, 2, 3, 4) for a in priority) or len(set(priority)) != len(priority):
             raise ValueError(f"priority={list(priority)!r} must list distinct agents among 1-4 (the target goes last)")
         if not give_way_distance > 0:
             raise ValueError(f"give_way_distance={give_way_distance!r} must be > 0 (metres)")
