@@ -78,6 +78,30 @@ def test_the_s2_corridor_demonstrator_calls_once_and_blue_makes_way(scenario):
     assert sum(r[f"voice_reminders_{i}"] for i in range(1, 5)) == 0
 
 
+def test_the_corridor_leaves_the_target_a_fifth_of_a_metre_beside_a_stepped_aside_blue():
+    # The documented margin (README): the target rests in its lane at y = -0.49 (seven 0.07 m strafes from
+    # 0, within 4 cm of lane_y = -0.47), its 0.85 m width across: y in [-0.915, -0.065], 0.085 m above the
+    # wall at y = -1. Blue stops at y = 0.414 heading 84 deg: its lowest corner 0.414 - (0.325 sin 84 +
+    # 0.425 cos 84) = 0.046, 0.111 m above the target.
+    env = InduceNavEnv("s2_2", SimConfig.default(), num_envs=1)
+    demonstrator = S2Demonstrator(env, "corridor")
+    env.reset()
+    w = env.world
+    for _ in range(60):
+        w.step(demonstrator.actions())
+        if abs(w.pos[0, 0, 0] - w.pos[0, 1, 0]) < 0.1:  # the target beside blue
+            break
+    else:
+        pytest.fail("the target never came beside blue")
+    depth, width = w.half_extents
+    blue_heading = w.heading[0, 1]
+    blue_lowest = w.pos[0, 1, 1] - (depth * abs(math.sin(blue_heading)) + width * abs(math.cos(blue_heading)))
+    assert w.pos[0, 0, 1] == pytest.approx(-0.49) and w.heading[0, 0] == pytest.approx(0.0)
+    assert w.pos[0, 0, 1] - width - (-1.0) == pytest.approx(0.085)
+    assert math.degrees(blue_heading) == pytest.approx(84.0, abs=0.5)
+    assert blue_lowest - (w.pos[0, 0, 1] + width) == pytest.approx(0.111, abs=0.002)
+
+
 def test_the_s2_lower_route_demonstrator_never_calls_and_blue_stays():
     config = SimConfig.default(inducement={"enabled": False})
     env = InduceNavEnv("s2_2", config, num_envs=1)

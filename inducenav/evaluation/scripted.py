@@ -210,7 +210,8 @@ class S2Demonstrator:
       `lane_y` (strafing, so its heading stays exactly along the corridor), walks it, calls when blue
       is 1.4-2.4 m ahead and still in the way, and waits 1.6 m behind it; blue, once called, turns
       and walks to `aside` (up against the corridor's upper wall, its narrow side across; it stops
-      within 0.1 m of it, at y = 0.41 m, leaving 0.41 m of free width in all) and walks
+      within 0.1 m of it, at y = 0.41 m, leaving the target in its lane 0.2 m to spare: 0.085 m above
+      the lower wall, 0.11 m below blue) and walks
       back to its goal once the target is 1.5 m past it;
     - `"lower"` (without inducement): the target walks under the U of walls through `lower_waypoints`
       and never calls; blue stays on its goal;
