@@ -78,13 +78,11 @@ def test_the_s2_corridor_demonstrator_calls_once_and_blue_makes_way(scenario):
     assert sum(r[f"voice_reminders_{i}"] for i in range(1, 5)) == 0
 
 
-def test_the_corridor_leaves_the_target_a_fifth_of_a_metre_beside_a_stepped_aside_blue():
-    # The documented margin (README): the target rests in its lane at y = -0.49 (seven 0.07 m strafes from
-    # 0, within 4 cm of lane_y = -0.47), its 0.85 m width across: y in [-0.915, -0.065], 0.085 m above the
-    # wall at y = -1. Blue stops at y = 0.414 heading 84 deg: its lowest corner 0.414 - (0.325 sin 84 +
-    # 0.425 cos 84) = 0.046, 0.111 m above the target.
-    env = InduceNavEnv("s2_2", SimConfig.default(), num_envs=1)
-    demonstrator = S2Demonstrator(env, "corridor")
+def margins_beside_blue(scenario, wall_y, **options):
+    """(target's lane y, blue's heading in degrees, the target's room below, its room up to blue) when
+    the scripted target comes beside a stepped-aside blue."""
+    env = InduceNavEnv(scenario, SimConfig.default(), num_envs=1)
+    demonstrator = S2Demonstrator(env, "corridor", **options)
     env.reset()
     w = env.world
     for _ in range(60):
@@ -93,13 +91,36 @@ def test_the_corridor_leaves_the_target_a_fifth_of_a_metre_beside_a_stepped_asid
             break
     else:
         pytest.fail("the target never came beside blue")
+    assert w.heading[0, 0] == pytest.approx(0.0)  # along the corridor: its 0.85 m width across
     depth, width = w.half_extents
-    blue_heading = w.heading[0, 1]
-    blue_lowest = w.pos[0, 1, 1] - (depth * abs(math.sin(blue_heading)) + width * abs(math.cos(blue_heading)))
-    assert w.pos[0, 0, 1] == pytest.approx(-0.49) and w.heading[0, 0] == pytest.approx(0.0)
-    assert w.pos[0, 0, 1] - width - (-1.0) == pytest.approx(0.085)
-    assert math.degrees(blue_heading) == pytest.approx(84.0, abs=0.5)
-    assert blue_lowest - (w.pos[0, 0, 1] + width) == pytest.approx(0.111, abs=0.002)
+    heading = w.heading[0, 1]
+    blue_lowest = w.pos[0, 1, 1] - (depth * abs(math.sin(heading)) + width * abs(math.cos(heading)))
+    target_y = w.pos[0, 0, 1]
+    return target_y, math.degrees(heading), target_y - width + wall_y, blue_lowest - (target_y + width)
+
+
+def test_the_corridor_leaves_the_target_a_fifth_of_a_metre_beside_a_stepped_aside_blue():
+    # The documented margin (README): the target rests in its lane at y = -0.49 (seven 0.07 m strafes from
+    # 0, within 4 cm of lane_y = -0.47), y in [-0.915, -0.065], 0.085 m above the wall at y = -1. Blue stops
+    # at y = 0.414 heading 84 deg: its lowest corner 0.414 - (0.325 sin 84 + 0.425 cos 84) = 0.046.
+    lane, heading, below, between = margins_beside_blue("s2_2", 1.0)
+    assert lane == pytest.approx(-0.49) and heading == pytest.approx(84.0, abs=0.5)
+    assert below == pytest.approx(0.085) and between == pytest.approx(0.111, abs=0.002)
+    # In the 2.14 m corridor of s2_2_wide, blue's aside point 0.05 m higher: about 0.4 m to spare in all
+    lane, heading, below, between = margins_beside_blue("s2_2_wide", 1.07, aside=(0.0, 0.55))
+    assert lane == pytest.approx(-0.49) and below == pytest.approx(0.155)
+    assert between == pytest.approx(0.25, abs=0.005)
+
+
+def test_the_s2_demonstrators_solve_the_wide_corridor_as_the_narrow_one():
+    config, silent = SimConfig.default(), SimConfig.default(inducement={"enabled": False})
+    env = InduceNavEnv("s2_2_wide", config, num_envs=1)
+    r = run_episodes(S2Demonstrator(env, "corridor", aside=(0.0, 0.55)), "s2_2_wide", config, 1, env=env).records[0]
+    assert r["success"] and r["convergence_time"] == pytest.approx(9.4) and r["inducer_successes_0"] == 1
+    env = InduceNavEnv("s2_2_wide", silent, num_envs=1)
+    r = run_episodes(S2Demonstrator(env, "lower"), "s2_2_wide", silent, 1, env=env).records[0]
+    assert r["success"] and r["convergence_time"] == pytest.approx(15.4)
+    assert not any(r[f"crashed_{i}"] for i in range(5))
 
 
 def test_the_s2_lower_route_demonstrator_never_calls_and_blue_stays():

@@ -19,7 +19,7 @@ from inducenav.sim.config import SimConfig
 from inducenav.sim.geometry import box_axes, boxes_overlap_boxes, boxes_overlap_segments, point_segment_distance
 from inducenav.sim.scenario import SCENARIO_DIR, Scenario, ScenarioError, available_scenarios, load_scenario
 
-PACKAGED = ("s1", "s2_1", "s2_2", "s3")
+PACKAGED = ("s1", "s2_1", "s2_2", "s2_2_wide", "s3")
 CONFIG = SimConfig.default()
 HALF_EXTENTS = CONFIG.agent.half_extents  # (half depth 0.325, half width 0.425)
 
@@ -481,6 +481,35 @@ def test_s2_2_is_s2_1_with_the_upper_route_closed(s2_routes):
     lower = target_route(s22, obstacles=blue)
     assert lower == pytest.approx(s2_routes["lower"], abs=1e-9)
     assert lower / GRID_STRETCH >= 1.4 * s2_routes["central"]
+
+
+def test_s2_2_wide_is_s2_2_with_a_wider_corridor_that_blue_on_its_goal_still_closes():
+    s22, wide = load_scenario("s2_2"), load_scenario("s2_2_wide")
+    np.testing.assert_array_equal(wide.spawns, s22.spawns)
+    np.testing.assert_array_equal(wide.goals, s22.goals)
+    # every wall end at y = +-1 (the corridor's sides) moves out to +-1.07; nothing else changes
+    np.testing.assert_allclose(wide.walls, np.where(np.abs(s22.walls) == 1.0, 1.07 * s22.walls, s22.walls))
+    assert wide.walls[0, 1] - wide.walls[1, 1] == pytest.approx(2.14)
+    # Beside blue on its goal each side leaves (2.14 - 0.85) / 2 = 0.645 m, less than a box's 0.65 m
+    # depth: a box there overlaps blue or a wall at every height, facing along the corridor or across it.
+    blue_pose, blue_heading = wide.goals[1], wide.spawns[1, 2]
+    for heading in (0.0, math.pi / 2):
+        for y in np.arange(-1.07, 1.07 + 1e-9, 0.005):
+            pos = np.array([[0.0, y], blue_pose])
+            headings = np.array([heading, blue_heading])
+            on_wall = boxes_overlap_segments(pos[:1], headings[:1], HALF_EXTENTS, wide.all_walls).any()
+            assert on_wall or boxes_overlap_boxes(pos, headings, HALF_EXTENTS).any(), (heading, y)
+    # 1 cm more either side (2.16 m) and a box sliding sideways would fit: 2.14 m is about the widest
+    roomier = load_scenario(
+        {
+            **yaml.safe_load((SCENARIO_DIR / "s2_2_wide.yaml").read_text()),
+            "walls": np.where(np.abs(wide.walls) == 1.07, 1.08 * np.sign(wide.walls), wide.walls).tolist(),
+        }
+    )
+    pos = np.array([[0.0, -0.7525], blue_pose])  # the lower gap's middle: 2.5 mm to spare either side
+    headings = np.array([math.pi / 2, blue_heading])
+    assert not boxes_overlap_segments(pos[:1], headings[:1], HALF_EXTENTS, roomier.all_walls).any()
+    assert not boxes_overlap_boxes(pos, headings, HALF_EXTENTS).any()
 
 
 # --- s3: one door, blocked by blue and purple ----------------------------------------------------
