@@ -22,8 +22,8 @@ LINEAR_CHOICES = 5  # none, forward, backward, left, right
 ROTATION_CHOICES = 3  # none, clockwise, counter-clockwise
 INDUCE_CHOICES = 2  # none, voice reminder
 ACTION_NVEC = (LINEAR_CHOICES, ROTATION_CHOICES, INDUCE_CHOICES)
-INDUCE_BRANCH = 2  # the voice reminder's action branch (after linear and rotation)
-VOICE_INDEX = LINEAR_CHOICES + ROTATION_CHOICES + 1  # "voice reminder" in the flat, concatenated mask
+INDUCE_BRANCH = len(ACTION_NVEC) - 1  # the voice reminder's action branch (after linear and rotation)
+VOICE_INDEX = sum(ACTION_NVEC[:INDUCE_BRANCH]) + 1  # "voice reminder" in the flat, concatenated mask
 
 N_TAGS = len(RAY_TAGS)
 RAY_FEATURES = N_TAGS + 2  # tag one-hot, hit-nothing flag, hit fraction
