@@ -24,6 +24,7 @@ class ScenarioConfig:
     """A scenario layout (ENV_SPEC format); `path`, when set, loads that file instead."""
 
     name: str = MISSING
+    situation: str | None = None  # the paper's situation the layout stands for; None: its name
     n_agents: int = MISSING
     room: list[float] = MISSING
     agents: list[dict[str, list[float]]] = MISSING
@@ -129,8 +130,9 @@ def scenario_source(cfg: DictConfig):
         return cfg.scenario.path
     layout = OmegaConf.to_container(cfg.scenario, resolve=True)
     layout.pop("path", None)
-    if layout.get("random_spawn") is None:
-        layout.pop("random_spawn", None)
+    for optional in ("random_spawn", "situation"):
+        if layout.get(optional) is None:
+            layout.pop(optional, None)
     return layout
 
 

@@ -46,6 +46,7 @@ from inducenav.evaluation.paper_results import (
     VARIANT_LABELS,
     VARIANTS,
 )
+from inducenav.sim.scenario import SCENARIO_DIR
 
 TEST_METRICS = Path("test") / "metrics.json"
 
@@ -98,14 +99,24 @@ class Run:
     inducement: bool | None
     metrics: dict[str, Any] | None = None
     problem: str | None = None  # why there are no metrics
+    situation: str = ""  # the paper's situation the layout stands for (its name unless the file says)
 
 
 @dataclass
 class Experiment:
+    """An experiment's runs: one name on one layout (`scenario`), one run per seed."""
+
     name: str
     scenario: str
     variant: str
     runs: list[Run] = field(default_factory=list)
+    situation: str = ""
+
+    @property
+    def label(self) -> str:
+        """The situation as the paper names it, with the layout where it is a variant ("S2-2 (s2_2_wide)")."""
+        label = SITUATION_LABELS.get(self.situation, self.situation)
+        return label if self.scenario == self.situation else f"{label} ({self.scenario})"
 
     @property
     def tested(self) -> list[Run]:
@@ -177,15 +188,39 @@ def load_run(path: Path) -> Run:
         # scenario's name in config.yaml, the file's own name is in the metrics.
         if isinstance(run.metrics.get("scenario"), str):
             run.scenario = run.metrics["scenario"]
+    run.situation = _situation(run, config)
     return run
 
 
+def _situation(run: Run, config: Mapping[str, Any]) -> str:
+    """The paper's situation a run's layout stands for: as its test recorded it, else as its config's
+    scenario says, else as the packaged file of that name says (runs tested before scenario files
+    had `situation`), else the layout's own name."""
+    if run.metrics and isinstance(run.metrics.get("situation"), str):
+        return run.metrics["situation"]
+    scenario = config.get("scenario")
+    if isinstance(scenario, Mapping) and scenario.get("name") == run.scenario and scenario.get("situation"):
+        return str(scenario["situation"])
+    packaged = SCENARIO_DIR / f"{run.scenario}.yaml"
+    if packaged.is_file():
+        try:
+            situation = (yaml.safe_load(packaged.read_text()) or {}).get("situation")
+        except (yaml.YAMLError, AttributeError):
+            situation = None
+        if isinstance(situation, str) and situation:
+            return situation
+    return run.scenario
+
+
 def group(runs: Sequence[Run]) -> tuple[list[Experiment], list[tuple[Run, str]]]:
-    """Experiments by name, each with one run per seed; duplicates (same name and seed) set aside."""
-    experiments: dict[str, Experiment] = {}
+    """Experiments by name and layout, each with one run per seed; duplicates (same name, layout and
+    seed) set aside. Within a situation the layout of its own name comes first, then its variants."""
+    experiments: dict[tuple[str, str], Experiment] = {}
     duplicates: list[tuple[Run, str]] = []
-    for run in sorted(runs, key=lambda r: (r.name, str(r.seed), str(r.path))):
-        exp = experiments.setdefault(run.name, Experiment(run.name, run.scenario, run.variant))
+    for run in sorted(runs, key=lambda r: (r.name, r.scenario, str(r.seed), str(r.path))):
+        exp = experiments.setdefault(
+            (run.name, run.scenario), Experiment(run.name, run.scenario, run.variant, situation=run.situation)
+        )
         same = [r for r in exp.runs if str(r.seed) == str(run.seed)]
         if same:
             # Prefer a tested run over an untested one; otherwise keep the first.
@@ -200,7 +235,14 @@ def group(runs: Sequence[Run]) -> tuple[list[Experiment], list[tuple[Run, str]]]
     vorder = {v: i for i, v in enumerate(VARIANTS)}
     exps = sorted(
         experiments.values(),
-        key=lambda e: (order.get(e.scenario, len(order)), e.scenario, vorder.get(e.variant, len(vorder)), e.name),
+        key=lambda e: (
+            order.get(e.situation, len(order)),
+            e.situation,
+            e.scenario != e.situation,
+            e.scenario,
+            vorder.get(e.variant, len(vorder)),
+            e.name,
+        ),
     )
     return exps, duplicates
 
@@ -256,7 +298,7 @@ VARIANT_COLORS = {"ideal": "#7f8c8d", "non_inducement": "#2864e6", "inducement":
 def _bar_chart(exps: Sequence[Experiment], metric: str, label: str, scale: float, path: Path) -> Path | None:
     """One bar per experiment (coloured by variant), grouped by situation; the paper's values as diamonds."""
     plt = _plt()
-    situations = list(dict.fromkeys(e.scenario for e in exps))
+    situations = list(dict.fromkeys(e.scenario for e in exps))  # one group per layout
     if not any(summarise(e, metric) for e in exps):
         return None
     by_situation = {s: [e for e in exps if e.scenario == s] for s in situations}
@@ -275,11 +317,11 @@ def _bar_chart(exps: Sequence[Experiment], metric: str, label: str, scale: float
                 ax.errorbar(xi, mean, yerr=err, color="black", capsize=3, lw=1)
             else:
                 ax.text(xi, 0, "no\nresults", ha="center", va="bottom", fontsize=7, color="0.4")
-            paper = PAPER_RESULTS.get((s, e.variant), {}).get(metric)  # already in display units
+            paper = PAPER_RESULTS.get((e.situation, e.variant), {}).get(metric)  # already in display units
             if paper is not None:
                 ax.plot(xi, paper, marker="D", color="black", ms=6, ls="", label="paper")
     ax.set_xticks(np.arange(len(situations)))
-    ax.set_xticklabels([SITUATION_LABELS.get(s, s) for s in situations])
+    ax.set_xticklabels([by_situation[s][0].label for s in situations])
     ax.set_ylabel(label)
     ax.grid(alpha=0.3, axis="y")
     handles, labels = ax.get_legend_handles_labels()
@@ -300,7 +342,7 @@ def _fig9(exps: Sequence[Experiment], path: Path) -> Path | None:
     if not shown:
         return None
     fig, (left, right) = plt.subplots(1, 2, figsize=(11, 4.2), layout="constrained")
-    labels = [f"{SITUATION_LABELS.get(e.scenario, e.scenario).split(' ')[0]}\n{e.name}" for e in shown]
+    labels = [f"{e.label.split(' ')[0]}\n{e.name}" for e in shown]
     x = np.arange(len(shown))
     for i, e in enumerate(shown):
         summ = summarise(e, "voice_reminders_target")
@@ -391,7 +433,7 @@ def _learning_curves(exps: Sequence[Experiment], path: Path) -> Path | None:
                         ax.plot(c[0], _smooth(c[1]) * scale, color=color, lw=1, alpha=0.85, label=label_)
             ax.grid(alpha=0.3)
             if row == 0:
-                ax.set_title(SITUATION_LABELS.get(s, s))
+                ax.set_title(next(e for e in exps if e.scenario == s).label)
             if col == 0:
                 ax.set_ylabel(label)
             if row == len(CURVES) - 1:
@@ -430,13 +472,14 @@ def _relative_section(exps: Sequence[Experiment]) -> list[str]:
         "|---|---|---|---|---|",
     ]
     rows = 0
-    for s in dict.fromkeys(e.scenario for e in exps):
+    for s in dict.fromkeys(e.scenario for e in exps):  # per layout
         means = {}
         for v in ("non_inducement", "inducement"):
             e = next((e for e in exps if e.scenario == s and e.variant == v), None)
             summ = summarise(e, "convergence_time") if e is not None else None
             means[v] = None if summ is None else summ["mean"]
-        paper = RELATIVE_CONVERGENCE.get(s)
+        first = next(e for e in exps if e.scenario == s)
+        paper = RELATIVE_CONVERGENCE.get(first.situation)
         if means["non_inducement"] is None and means["inducement"] is None and paper is None:
             continue
         ours = (
@@ -444,7 +487,7 @@ def _relative_section(exps: Sequence[Experiment]) -> list[str]:
             if None not in means.values() and means["inducement"] > 0
             else "n/a"
         )
-        cells = [SITUATION_LABELS.get(s, s)]
+        cells = [first.label]
         cells += ["n/a" if means[v] is None else f"{means[v]:.2f}" for v in ("non_inducement", "inducement")]
         cells += [ours, "not given" if paper is None else f"{paper:+g} %"]
         lines.append("| " + " | ".join(cells) + " |")
@@ -472,11 +515,39 @@ def _findings_section(findings: Sequence[Mapping[str, str]]) -> list[str]:
 
 def findings_of(exps: Sequence[Experiment]) -> list[dict[str, str]]:
     """The findings' verdicts from the first tested experiment of each (situation, variant)."""
-    summaries: dict[tuple[str, str], dict[str, Any]] = {}
+    return check_findings(
+        {(e.situation, e.variant): {m[0]: summarise(e, m[0]) for m in COMPARED} for e in _checked(exps)}
+    )
+
+
+def _checked(exps: Sequence[Experiment]) -> list[Experiment]:
+    """The experiments the findings are checked on: the first tested one of each (situation, variant),
+    in `group`'s order (so a situation's own layout before its variants)."""
+    first: dict[tuple[str, str], Experiment] = {}
     for e in exps:
-        if e.tested and (e.scenario, e.variant) not in summaries:
-            summaries[(e.scenario, e.variant)] = {m[0]: summarise(e, m[0]) for m in COMPARED}
-    return check_findings(summaries)
+        if e.tested:
+            first.setdefault((e.situation, e.variant), e)
+    return list(first.values())
+
+
+def _layout_notes(exps: Sequence[Experiment]) -> list[str]:
+    """Which layout stands for a situation in the findings where it is not the situation's own, and
+    which tested experiments the findings leave out (another layout of the same situation and variant)."""
+    checked = {(e.situation, e.variant): e for e in _checked(exps)}
+    notes = []
+    for e in exps:
+        if not e.tested:
+            continue
+        used = checked[(e.situation, e.variant)]
+        what = f"{e.label.split(' ')[0]} {VARIANT_LABELS.get(e.variant, e.variant)}"
+        if used is e and e.scenario != e.situation:
+            notes.append(f"- {what} is checked on the layout `{e.scenario}` (`{e.name}`), a variant of it.")
+        elif used is not e:
+            notes.append(
+                f"- `{e.name}` on `{e.scenario}` is left out of the checks: {what} is checked on "
+                f"`{used.name}` on `{used.scenario}`."
+            )
+    return [*notes, ""] if notes else []
 
 
 def build_report(paths: Sequence[str | Path], out: str | Path) -> dict[str, Any]:
@@ -501,14 +572,15 @@ def build_report(paths: Sequence[str | Path], out: str | Path) -> dict[str, Any]
     for e in exps:
         row = {
             "experiment": e.name,
-            "situation": e.scenario,
+            "situation": e.situation,
+            "scenario": e.scenario,
             "variant": e.variant,
             "seeds": [r.seed for r in e.runs],
             "seeds_tested": [r.seed for r in e.tested],
             "missing": [str(r.path) for r in e.runs if r.metrics is None],
             "metrics": {m: summarise(e, m) for m in SUMMARISED},
-            "paper": {m[0]: PAPER_RESULTS.get((e.scenario, e.variant), {}).get(m[0]) for m in COMPARED},
-            "paper_notes": PAPER_RESULTS.get((e.scenario, e.variant), {}).get("notes"),
+            "paper": {m[0]: PAPER_RESULTS.get((e.situation, e.variant), {}).get(m[0]) for m in COMPARED},
+            "paper_notes": PAPER_RESULTS.get((e.situation, e.variant), {}).get("notes"),
         }
         rows.append(row)
 
@@ -534,7 +606,7 @@ def build_report(paths: Sequence[str | Path], out: str | Path) -> dict[str, Any]
         seeds = f"{tested}/{len(e.runs)}" + (" (missing test results)" if tested < len(e.runs) else "")
         methods = {row["metrics"][m[0]]["method"] for m in COMPARED if row["metrics"][m[0]]}
         interval = ("t" if "t" in methods else "bootstrap") if methods else "—"
-        cells = [SITUATION_LABELS.get(e.scenario, e.scenario), VARIANT_LABELS.get(e.variant, e.variant), e.name,
+        cells = [e.label, VARIANT_LABELS.get(e.variant, e.variant), e.name,
                  seeds, interval]  # fmt: skip
         for metric, _, _, scale in COMPARED:
             d = DIGITS[metric]
@@ -545,6 +617,7 @@ def build_report(paths: Sequence[str | Path], out: str | Path) -> dict[str, Any]
     lines += _relative_section(exps)
     findings = findings_of(exps)
     lines += _findings_section(findings)
+    lines += _layout_notes(exps)
 
     more = [("voice_reminders_per_episode", "voice reminders / ep. (all agents)", 1.0, 2),
             ("arrival_time_0", "arrival time, target (s)", 1.0, 2),

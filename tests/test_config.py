@@ -10,6 +10,7 @@ from omegaconf import OmegaConf
 import inducenav.config  # noqa: F401  (registers the schema)
 from inducenav.config import to_objects
 from inducenav.sim import ConfigError, ScenarioError
+from inducenav.sim.scenario import load_scenario
 
 CONF = str(Path(__file__).resolve().parents[1] / "conf")
 EXPERIMENTS = {
@@ -33,6 +34,12 @@ def composed(*overrides):
 
 def test_every_experiment_file_is_tested():
     assert {p.stem for p in (Path(CONF) / "experiment").glob("*.yaml")} == set(EXPERIMENTS)
+
+
+def test_a_composed_variant_layout_keeps_the_situation_it_stands_for():
+    wide = load_scenario(to_objects(composed("+experiment=s2_2_inducement", "scenario=s2_2_wide"))["scenario"])
+    own = load_scenario(to_objects(composed("+experiment=s2_2_inducement"))["scenario"])
+    assert (wide.name, wide.situation) == ("s2_2_wide", "s2_2") and (own.name, own.situation) == ("s2_2", "s2_2")
 
 
 @pytest.mark.parametrize("name", sorted(EXPERIMENTS))

@@ -178,6 +178,7 @@ def test_a_smoke_trained_run_writes_files_that_agree(smoke_evaluation):
     assert len(records) == 40 and list(records[0]) == record_columns(2)
     saved = json.loads((out / "metrics.json").read_text())
     assert saved["episodes"] == 40 and saved["scenario"] == "two_goals" and saved["deterministic"] is False
+    assert saved["situation"] == "two_goals"  # its file names no situation: it stands for itself
     assert saved["seed"] == 3 and saved["wall_time_s"] > 0
     again = aggregate(records, 2, bootstrap=saved["bootstrap"]["resamples"], seed=3, max_uses=3)
     assert json.loads(json.dumps(again)) == {k: saved[k] for k in again}

@@ -135,6 +135,50 @@ def test_a_scenario_file_run_is_filed_under_the_scenario_it_tested(tmp_path):
     assert row["situation"] == "one_agent"
 
 
+def _retag(run, **fields):
+    """Add `fields` to a fake run's test metrics (as a test of a scenario file with `situation` writes)."""
+    path = run / "test" / "metrics.json"
+    path.write_text(json.dumps(json.loads(path.read_text()) | fields))
+
+
+def test_a_variant_layout_is_checked_against_the_findings_of_the_situation_it_stands_for(tmp_path):
+    root = tmp_path / "runs"
+    _retag(make_run(root, "s2_2_inducement", 0, "corridor_2m5", True, fake_metrics(0.9, 8.0, 3.0, 1.0)),
+           scenario="corridor_2m5", situation="s2_2")  # fmt: skip
+    _retag(make_run(root, "s2_2_no_inducement", 0, "corridor_2m5", False, fake_metrics(0.9, 14.0, 1.0, 0.0)),
+           scenario="corridor_2m5", situation="s2_2")  # fmt: skip
+    result = build_report([root], tmp_path / "report")
+    assert {(r["situation"], r["scenario"]) for r in result["experiments"]} == {("s2_2", "corridor_2m5")}
+    assert all(r["paper"]["convergence_time"] in (5.5, 12.4) for r in result["experiments"])  # S2-2's numbers
+    (s22,) = [f for f in result["findings"] if f["finding"].startswith("S2-2")]
+    assert s22["verdict"] == "holds" and "8.00 s" in s22["ours"]
+    md = (tmp_path / "report" / "report.md").read_text()
+    assert "| S2-2 (large detours) (corridor_2m5) | inducement |" in md
+    assert "S2-2 inducement is checked on the layout `corridor_2m5`" in md
+
+
+def test_runs_tested_before_scenarios_had_a_situation_take_the_packaged_files(tmp_path):
+    # s2_2_wide's file says `situation: s2_2`; its runs' metrics from before that have no situation
+    make_run(tmp_path, "s2_2_inducement", 0, "s2_2_wide", True, fake_metrics(0.3, 24.0, 7.0, 0.8))
+    (row,) = build_report([tmp_path], tmp_path / "report")["experiments"]
+    assert (row["situation"], row["scenario"]) == ("s2_2", "s2_2_wide")
+
+
+def test_one_experiment_on_two_layouts_is_two_experiments_and_the_own_layout_is_checked(tmp_path):
+    make_run(tmp_path / "a", "s2_2_inducement", 0, "s2_2", True, fake_metrics(0.5, 20.0, 9.0, 0.9))
+    make_run(tmp_path / "b", "s2_2_inducement", 0, "s2_2_wide", True, fake_metrics(0.3, 24.0, 7.0, 0.8))
+    make_run(tmp_path / "a", "s2_2_no_inducement", 0, "s2_2", False, fake_metrics(0.9, 15.0, 1.0, 0.0))
+    result = build_report([tmp_path], tmp_path / "report")
+    assert [(r["experiment"], r["scenario"]) for r in result["experiments"]] == [
+        ("s2_2_no_inducement", "s2_2"), ("s2_2_inducement", "s2_2"), ("s2_2_inducement", "s2_2_wide")
+    ]  # fmt: skip
+    assert result["duplicates"] == []  # seed 0 of each layout is its own run, not a duplicate
+    (s22,) = [f for f in result["findings"] if f["finding"].startswith("S2-2")]
+    assert "20.00 s" in s22["ours"] and "24.00" not in s22["ours"]
+    md = (tmp_path / "report" / "report.md").read_text()
+    assert "`s2_2_inducement` on `s2_2_wide` is left out of the checks" in md
+
+
 def test_runs_are_found_at_or_below_the_given_paths_and_hidden_folders_are_skipped(runs):
     root, _ = runs
     (root / "s1_ideal_seed4" / ".hydra").mkdir()

@@ -512,6 +512,18 @@ def test_s2_2_wide_is_s2_2_with_a_wider_corridor_that_blue_on_its_goal_still_clo
     assert not boxes_overlap_boxes(pos, headings, HALF_EXTENTS).any()
 
 
+def test_a_layout_stands_for_its_own_situation_unless_its_file_names_one():
+    assert load_scenario(_data()).situation == "custom"
+    assert {name: load_scenario(name).situation for name in PACKAGED} == {
+        "s1": "s1", "s2_1": "s2_1", "s2_2": "s2_2", "s2_2_wide": "s2_2", "s3": "s3"
+    }  # fmt: skip
+    variant = load_scenario(_data(situation="s3"))
+    assert variant.name == "custom" and variant.situation == "s3"
+    assert variant != load_scenario(_data())  # same layout, another situation: not the same scenario
+    for bad in ("", 3, ["s3"]):
+        _raises(_data(situation=bad), f"situation={bad!r}", "non-empty string")
+
+
 # --- s3: one door, blocked by blue and purple ----------------------------------------------------
 
 DOOR = (-0.2, -0.6, 0.2, 0.6)  # the door opening, x = 0, y in [-0.6, 0.6]

@@ -65,6 +65,7 @@ class EpisodeLog:
     num_envs: int
     steps: int  # batched steps taken
     wall_time_s: float
+    situation: str = ""  # the paper's situation the layout stands for (`Scenario.situation`)
 
 
 @contextlib.contextmanager
@@ -224,6 +225,7 @@ def run_episodes(
         trajectories=trajs,
         n_agents=N,
         scenario=world.scenario.name,
+        situation=world.scenario.situation,
         num_envs=num_envs,
         steps=step,
         wall_time_s=time.perf_counter() - start,

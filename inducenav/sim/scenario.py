@@ -7,6 +7,10 @@ starts: types and shapes, walls inside the room, spawn boxes clear of walls and 
 goal discs clear of walls, goals where an agent box can stand, and a non-empty random-spawn
 region inside the room. Every error names the scenario, the key, the bad value and what is
 allowed.
+
+A file may say which of the paper's situations its layout stands for (`situation: s2_2`; by
+default its own name), so that a variant of a situation (`s2_2_wide`) is compared with the
+paper's numbers and checked against the paper's findings for that situation by the report.
 """
 
 from __future__ import annotations
@@ -26,7 +30,7 @@ from inducenav.sim.geometry import boxes_overlap_boxes, boxes_overlap_segments, 
 
 SCENARIO_DIR = CONF_DIR / "scenario"
 
-TOP_LEVEL_KEYS = ("name", "n_agents", "room", "walls", "agents", "random_spawn")
+TOP_LEVEL_KEYS = ("name", "situation", "n_agents", "room", "walls", "agents", "random_spawn")
 REQUIRED_KEYS = ("name", "n_agents", "room", "agents")
 AGENT_KEYS = ("spawn", "goal")
 RANDOM_SPAWN_KEYS = ("region",)
@@ -54,6 +58,11 @@ class Scenario:
     spawns: np.ndarray  # [N, 3] x, y, heading (rad)
     goals: np.ndarray  # [N, 2]
     random_region: np.ndarray  # [4] xmin, ymin, xmax, ymax
+    situation: str = ""  # the paper's situation this layout stands for; "" means its name
+
+    def __post_init__(self) -> None:
+        if not self.situation:
+            object.__setattr__(self, "situation", self.name)
 
     @property
     def all_walls(self) -> np.ndarray:
@@ -65,6 +74,7 @@ class Scenario:
             return NotImplemented
         return (
             self.name == other.name
+            and self.situation == other.situation
             and self.n_agents == other.n_agents
             and tuple(self.room) == tuple(other.room)
             and all(
@@ -77,6 +87,7 @@ class Scenario:
         return hash(
             (
                 self.name,
+                self.situation,
                 self.n_agents,
                 tuple(self.room),
                 self.walls.tobytes(),
@@ -179,6 +190,12 @@ def _parse(data: Any, config: SimConfig, where: str) -> Scenario:
     name = data["name"]
     if not isinstance(name, str) or not name:
         raise ScenarioError(f"{where}: name={name!r} is not allowed: must be a non-empty string")
+    situation = data.get("situation", name)
+    if not isinstance(situation, str) or not situation:
+        raise ScenarioError(
+            f"{where}: situation={situation!r} is not allowed: must be a non-empty string, the paper's "
+            f"situation the layout stands for (s1, s2_1, s2_2, s3) or a name of your own"
+        )
     n_agents = data["n_agents"]
     if isinstance(n_agents, bool) or not isinstance(n_agents, int) or n_agents < 1:
         raise ScenarioError(f"{where}: n_agents={n_agents!r} is not allowed: must be an integer >= 1")
@@ -223,6 +240,7 @@ def _parse(data: Any, config: SimConfig, where: str) -> Scenario:
         spawns=_frozen(np.array(spawns, dtype=np.float64).reshape(-1, 3)),
         goals=_frozen(np.array(goals, dtype=np.float64).reshape(-1, 2)),
         random_region=_frozen(np.array(region, dtype=np.float64)),
+        situation=situation,
     )
 
 
