@@ -114,9 +114,15 @@ class Experiment:
 
     @property
     def label(self) -> str:
-        """The situation as the paper names it, with the layout where it is a variant ("S2-2 (s2_2_wide)")."""
+        """The situation as the paper names it, with the layout where it is a variant ("S2-2 (...) on s2_2_wide")."""
         label = SITUATION_LABELS.get(self.situation, self.situation)
-        return label if self.scenario == self.situation else f"{label} ({self.scenario})"
+        return label if self.scenario == self.situation else f"{label} on {self.scenario}"
+
+    @property
+    def short_label(self) -> str:
+        """The short name: S2-2, or S2-2 on s2_2_wide for a variant layout."""
+        short = SITUATION_LABELS.get(self.situation, self.situation).split(" ")[0]
+        return short if self.scenario == self.situation else f"{short} on {self.scenario}"
 
     @property
     def tested(self) -> list[Run]:
@@ -342,7 +348,7 @@ def _fig9(exps: Sequence[Experiment], path: Path) -> Path | None:
     if not shown:
         return None
     fig, (left, right) = plt.subplots(1, 2, figsize=(11, 4.2), layout="constrained")
-    labels = [f"{e.label.split(' ')[0]}\n{e.name}" for e in shown]
+    labels = [f"{e.short_label}\n{e.name}" for e in shown]
     x = np.arange(len(shown))
     for i, e in enumerate(shown):
         summ = summarise(e, "voice_reminders_target")

@@ -153,7 +153,7 @@ def test_a_variant_layout_is_checked_against_the_findings_of_the_situation_it_st
     (s22,) = [f for f in result["findings"] if f["finding"].startswith("S2-2")]
     assert s22["verdict"] == "holds" and "8.00 s" in s22["ours"]
     md = (tmp_path / "report" / "report.md").read_text()
-    assert "| S2-2 (large detours) (corridor_2m5) | inducement |" in md
+    assert "| S2-2 (large detours) on corridor_2m5 | inducement |" in md
     assert "S2-2 inducement is checked on the layout `corridor_2m5`" in md
 
 
