@@ -10,8 +10,8 @@ one without them is resumed, so a killed study continues where it stopped when r
 
 Into `--out` it copies what is worth committing (no checkpoints): each run's `config.yaml`,
 `meta.json`, stage results, training log (CSV), `test/metrics.json` and the test figures;
-`study.json` (each invocation's command and commit, the machine, and each run's commit and wall
-time); then `python -m inducenav.report` writes `report/` there (tables, figures, curves).
+`study.json` (each invocation's command, commit and machine, and each run's commit, CPU, precision
+and wall time); then `python -m inducenav.report` writes `report/` there (tables, figures, curves).
 """
 
 from __future__ import annotations
@@ -69,17 +69,12 @@ def git(*args: str) -> str:
 
 
 def machine() -> dict[str, object]:
-    cpu = ""
-    try:
-        for line in Path("/proc/cpuinfo").read_text().splitlines():
-            if line.startswith("model name"):
-                cpu = line.split(":", 1)[1].strip()
-                break
-    except OSError:
-        pass
+    """What this invocation runs on (each invocation records its own: a study may span machines)."""
+    from inducenav.experiment import cpu_model
+
     return {
         "platform": platform.platform(),
-        "cpu": cpu,
+        "cpu": cpu_model(),
         "cpu_count": os.cpu_count(),
         "python": platform.python_version(),
     }
@@ -148,16 +143,24 @@ def main() -> None:
             "commit": git("rev-parse", "HEAD"),
             "dirty": bool(git("status", "--porcelain", "--untracked-files=no")),
             "started": time.strftime("%Y-%m-%d %H:%M:%S"),
+            "machine": machine(),
         }
     )
-    study["budget"], study["machine"] = args.budget, machine()
+    # A top-level "machine" was written by earlier versions of this script: the machine of the last
+    # invocation before each invocation recorded its own. It is left as it was, not overwritten.
+    study["budget"] = args.budget
     for name, seed in runs:
         record = run_one(name, seed, args.budget, work, args.overrides)
         key = f"{name}_seed{seed}"
         if "skipped" not in record or key not in study["runs"]:
-            meta = Path(record["run_dir"]) / "meta.json"
-            commit = json.loads(meta.read_text()).get("git_commit") if meta.exists() else None
-            study["runs"][key] = record | {"commit": commit, "finished": time.strftime("%Y-%m-%d %H:%M:%S")}
+            meta_file = Path(record["run_dir"]) / "meta.json"
+            meta = json.loads(meta_file.read_text()) if meta_file.exists() else {}
+            ran_on = {k: meta[k] for k in ("cpu", "precision") if k in meta}  # where, and in what precision
+            study["runs"][key] = record | {
+                "commit": meta.get("git_commit"),
+                **ran_on,
+                "finished": time.strftime("%Y-%m-%d %H:%M:%S"),
+            }
         copy_results(Path(record["run_dir"]), out)
         study_file.write_text(json.dumps(study, indent=2))
     # Paths relative to the repository where they can be: the report is committed with them.

@@ -40,6 +40,18 @@ def seed_everything(seed: int) -> None:
     torch.manual_seed(seed)
 
 
+def cpu_model() -> str:
+    """The processor's name ("AMD EPYC", "Intel(R) Xeon(R) Processor"): what a run's speed, and with
+    `model.precision=auto` its matmul precision, depend on."""
+    try:
+        for line in Path("/proc/cpuinfo").read_text().splitlines():
+            if line.startswith("model name"):
+                return line.split(":", 1)[1].strip()
+    except OSError:
+        pass
+    return platform.processor()
+
+
 def run_metadata() -> dict[str, Any]:
     """What reproduces the run: the code's commit and the versions of what it ran on."""
     repo = Path(__file__).resolve().parents[1]
@@ -62,6 +74,7 @@ def run_metadata() -> dict[str, Any]:
         "packages": packages,
         "python": platform.python_version(),
         "platform": platform.platform(),
+        "cpu": cpu_model(),
         "cpu_count": os.cpu_count(),
         "torch_threads": torch.get_num_threads(),
         "started": time.strftime("%Y-%m-%d %H:%M:%S"),

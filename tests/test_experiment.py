@@ -52,6 +52,7 @@ def test_the_run_folder_is_complete(smoke_run):
     assert any((run_dir / "stage1" / "checkpoints").iterdir())
     meta = json.loads((run_dir / "meta.json").read_text())
     assert meta["packages"]["torch"] and "git_commit" in meta
+    assert isinstance(meta["cpu"], str) and meta["cpu_count"] >= 1
     metrics = json.loads((run_dir / "test" / "metrics.json").read_text())
     assert value == metrics["success_rate"]["mean"]
     stage2 = json.loads((run_dir / "stage2" / "result.json").read_text())

@@ -285,3 +285,10 @@ def test_the_paper_study_plan_has_three_seeds_for_s3_and_s2_2_and_one_seed_of_al
     ]  # fmt: skip
     with pytest.raises(SystemExit, match="s3_inducment"):
         study.planned_runs({"s3_inducment"}, None)
+
+
+def test_the_paper_study_records_the_machine_it_runs_on_with_the_cpu_model():
+    from inducenav.experiment import cpu_model
+
+    machine = _paper_study().machine()
+    assert machine["cpu"] == cpu_model() and machine["cpu_count"] >= 1 and machine["platform"]
