@@ -26,6 +26,8 @@ import sys
 import time
 from pathlib import Path
 
+from inducenav.hardware import cpu_model
+
 REPO = Path(__file__).resolve().parents[1]
 
 #: (experiment, number of seeds): the study issue's plan.
@@ -70,8 +72,6 @@ def git(*args: str) -> str:
 
 def machine() -> dict[str, object]:
     """What this invocation runs on (each invocation records its own: a study may span machines)."""
-    from inducenav.experiment import cpu_model
-
     return {
         "platform": platform.platform(),
         "cpu": cpu_model(),

@@ -29,6 +29,7 @@ from omegaconf import DictConfig, OmegaConf
 from torchrl.checkpoint import CheckpointError
 
 from inducenav.config import InduceNavConfig, to_objects
+from inducenav.hardware import cpu_model
 from inducenav.sim.config import ConfigError
 
 RESULT_FILE = "result.json"
@@ -38,18 +39,6 @@ def seed_everything(seed: int) -> None:
     random.seed(seed)
     np.random.seed(seed % 2**32)
     torch.manual_seed(seed)
-
-
-def cpu_model() -> str:
-    """The processor's name ("AMD EPYC", "Intel(R) Xeon(R) Processor"): what a run's speed, and with
-    `model.precision=auto` its matmul precision, depend on."""
-    try:
-        for line in Path("/proc/cpuinfo").read_text().splitlines():
-            if line.startswith("model name"):
-                return line.split(":", 1)[1].strip()
-    except OSError:
-        pass
-    return platform.processor()
 
 
 def run_metadata() -> dict[str, Any]:

@@ -46,7 +46,7 @@ from inducenav.evaluation.paper_results import (
     VARIANT_LABELS,
     VARIANTS,
 )
-from inducenav.sim.scenario import SCENARIO_DIR
+from inducenav.sim.scenario import ScenarioError, available_scenarios, load_scenario
 
 TEST_METRICS = Path("test") / "metrics.json"
 
@@ -119,10 +119,14 @@ class Experiment:
         return label if self.scenario == self.situation else f"{label} on {self.scenario}"
 
     @property
+    def situation_short(self) -> str:
+        """The situation's short name ("S2-2")."""
+        return SITUATION_LABELS.get(self.situation, self.situation).split(" ")[0]
+
+    @property
     def short_label(self) -> str:
         """The short name: S2-2, or S2-2 on s2_2_wide for a variant layout."""
-        short = SITUATION_LABELS.get(self.situation, self.situation).split(" ")[0]
-        return short if self.scenario == self.situation else f"{short} on {self.scenario}"
+        return self.situation_short if self.scenario == self.situation else f"{self.situation_short} on {self.scenario}"
 
     @property
     def tested(self) -> list[Run]:
@@ -200,21 +204,18 @@ def load_run(path: Path) -> Run:
 
 def _situation(run: Run, config: Mapping[str, Any]) -> str:
     """The paper's situation a run's layout stands for: as its test recorded it, else as its config's
-    scenario says, else as the packaged file of that name says (runs tested before scenario files
+    scenario says, else as the packaged scenario of that name says (runs tested before scenario files
     had `situation`), else the layout's own name."""
     if run.metrics and isinstance(run.metrics.get("situation"), str):
         return run.metrics["situation"]
     scenario = config.get("scenario")
     if isinstance(scenario, Mapping) and scenario.get("name") == run.scenario and scenario.get("situation"):
         return str(scenario["situation"])
-    packaged = SCENARIO_DIR / f"{run.scenario}.yaml"
-    if packaged.is_file():
+    if run.scenario in available_scenarios():
         try:
-            situation = (yaml.safe_load(packaged.read_text()) or {}).get("situation")
-        except (yaml.YAMLError, AttributeError):
-            situation = None
-        if isinstance(situation, str) and situation:
-            return situation
+            return load_scenario(run.scenario).situation
+        except ScenarioError:  # a packaged file broken since: the report still lists the run
+            pass
     return run.scenario
 
 
@@ -304,15 +305,15 @@ VARIANT_COLORS = {"ideal": "#7f8c8d", "non_inducement": "#2864e6", "inducement":
 def _bar_chart(exps: Sequence[Experiment], metric: str, label: str, scale: float, path: Path) -> Path | None:
     """One bar per experiment (coloured by variant), grouped by situation; the paper's values as diamonds."""
     plt = _plt()
-    situations = list(dict.fromkeys(e.scenario for e in exps))  # one group per layout
+    layouts = list(dict.fromkeys(e.scenario for e in exps))  # one group of bars per layout
     if not any(summarise(e, metric) for e in exps):
         return None
-    by_situation = {s: [e for e in exps if e.scenario == s] for s in situations}
-    most = max(len(v) for v in by_situation.values())
-    fig, ax = plt.subplots(figsize=(max(6.0, 1.3 * most * len(situations) + 2), 4.4), layout="constrained")
+    by_layout = {s: [e for e in exps if e.scenario == s] for s in layouts}
+    most = max(len(v) for v in by_layout.values())
+    fig, ax = plt.subplots(figsize=(max(6.0, 1.3 * most * len(layouts) + 2), 4.4), layout="constrained")
     width = 0.8 / most
-    for i, s in enumerate(situations):
-        for k, e in enumerate(by_situation[s]):
+    for i, s in enumerate(layouts):
+        for k, e in enumerate(by_layout[s]):
             xi = i - 0.4 + width * (k + 0.5)
             color = VARIANT_COLORS.get(e.variant, "0.5")
             summ = summarise(e, metric)
@@ -326,8 +327,8 @@ def _bar_chart(exps: Sequence[Experiment], metric: str, label: str, scale: float
             paper = PAPER_RESULTS.get((e.situation, e.variant), {}).get(metric)  # already in display units
             if paper is not None:
                 ax.plot(xi, paper, marker="D", color="black", ms=6, ls="", label="paper")
-    ax.set_xticks(np.arange(len(situations)))
-    ax.set_xticklabels([by_situation[s][0].label for s in situations])
+    ax.set_xticks(np.arange(len(layouts)))
+    ax.set_xticklabels([by_layout[s][0].label for s in layouts])
     ax.set_ylabel(label)
     ax.grid(alpha=0.3, axis="y")
     handles, labels = ax.get_legend_handles_labels()
@@ -422,12 +423,12 @@ def _learning_curves(exps: Sequence[Experiment], path: Path) -> Path | None:
     if not any(c is not None for c in curves.values()):
         return None
     plt = _plt()
-    situations = list(dict.fromkeys(e.scenario for e in exps))
+    layouts = list(dict.fromkeys(e.scenario for e in exps))  # one column per layout
     fig, axes = plt.subplots(
-        len(CURVES), len(situations), figsize=(3.6 * len(situations) + 1, 2.6 * len(CURVES)),
+        len(CURVES), len(layouts), figsize=(3.6 * len(layouts) + 1, 2.6 * len(CURVES)),
         layout="constrained", squeeze=False,
     )  # fmt: skip
-    for col, s in enumerate(situations):
+    for col, s in enumerate(layouts):
         for row, (metric, label, scale) in enumerate(CURVES):
             ax = axes[row][col]
             for e in (e for e in exps if e.scenario == s):
@@ -545,7 +546,7 @@ def _layout_notes(exps: Sequence[Experiment]) -> list[str]:
         if not e.tested:
             continue
         used = checked[(e.situation, e.variant)]
-        what = f"{e.label.split(' ')[0]} {VARIANT_LABELS.get(e.variant, e.variant)}"
+        what = f"{e.situation_short} {VARIANT_LABELS.get(e.variant, e.variant)}"
         if used is e and e.scenario != e.situation:
             notes.append(f"- {what} is checked on the layout `{e.scenario}` (`{e.name}`), a variant of it.")
         elif used is not e:

@@ -287,8 +287,30 @@ def test_the_paper_study_plan_has_three_seeds_for_s3_and_s2_2_and_one_seed_of_al
         study.planned_runs({"s3_inducment"}, None)
 
 
-def test_the_paper_study_records_the_machine_it_runs_on_with_the_cpu_model():
-    from inducenav.experiment import cpu_model
+def test_each_paper_study_invocation_records_its_machine_and_each_run_where_it_ran(tmp_path, monkeypatch):
+    study = _paper_study()
+    out, work = tmp_path / "out", tmp_path / "work"
+    out.mkdir()
+    (out / "study.json").write_text(json.dumps({"runs": {}, "machine": {"cpu": "written by an old version"}}))
 
-    machine = _paper_study().machine()
-    assert machine["cpu"] == cpu_model() and machine["cpu_count"] >= 1 and machine["platform"]
+    def fake_run(name, seed, budget, work_dir, extra):  # a finished run, as the experiment writes it
+        run_dir = work_dir / f"{name}_seed{seed}"
+        run_dir.mkdir(parents=True)
+        meta = {"git_commit": f"c{seed}", "cpu": f"cpu{seed}", "precision": ["bfloat16", "float32"][seed]}
+        (run_dir / "meta.json").write_text(json.dumps(meta))
+        return {"experiment": name, "seed": seed, "run_dir": str(run_dir), "returncode": 0, "wall_s": 1.0}
+
+    monkeypatch.setattr(study, "run_one", fake_run)
+    monkeypatch.setattr(study, "git", lambda *args: "")
+    monkeypatch.setattr(study.subprocess, "run", lambda *args, **kwargs: None)  # the report
+    for seed, cpu in ((0, "first machine"), (1, "second machine")):
+        monkeypatch.setattr(study, "machine", lambda cpu=cpu: {"cpu": cpu})
+        monkeypatch.setattr(sys, "argv", ["paper_study.py", "--out", str(out), "--work", str(work),
+                                          "--only", "s3_inducement", "--seeds", str(seed)])  # fmt: skip
+        study.main()
+    saved = json.loads((out / "study.json").read_text())
+    assert saved["machine"] == {"cpu": "written by an old version"}  # kept, not overwritten
+    assert [inv["machine"]["cpu"] for inv in saved["invocations"]] == ["first machine", "second machine"]
+    runs = saved["runs"]
+    assert (runs["s3_inducement_seed0"]["cpu"], runs["s3_inducement_seed0"]["precision"]) == ("cpu0", "bfloat16")
+    assert (runs["s3_inducement_seed1"]["cpu"], runs["s3_inducement_seed1"]["commit"]) == ("cpu1", "c1")

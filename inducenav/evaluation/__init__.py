@@ -77,7 +77,7 @@ def evaluate(
     max_uses = int(env_config.inducement.max_uses)
     result: dict[str, Any] = {
         "scenario": log.scenario,
-        "situation": log.situation or log.scenario,
+        "situation": log.situation,
         "episodes": episodes,
         "deterministic": bool(deterministic),
         "seed": int(seed),

@@ -62,10 +62,10 @@ class EpisodeLog:
     trajectories: list[Trajectory]
     n_agents: int
     scenario: str
+    situation: str  # the paper's situation the layout stands for (`Scenario.situation`)
     num_envs: int
     steps: int  # batched steps taken
     wall_time_s: float
-    situation: str = ""  # the paper's situation the layout stands for (`Scenario.situation`)
 
 
 @contextlib.contextmanager
