@@ -7,8 +7,10 @@ test, seed `--seed`), keeps every episode's trajectory, and prints one row per n
 reminders the `--agent` (default the target) used, over the converged episodes and the others:
 when it first called and how far its nearest recipient was, when a recipient of that call first
 stood 0.2 m from where it was called, how long the agent stood still (under 0.5 m/s, alive, not yet
-on its goal) and when it arrived. `episodes.csv` says how often an agent calls; this says when, which
-is what tells a policy that waits for its blocker from one that waits for its own next call.
+on its goal) and when it arrived; then where it crashed, if it did. `episodes.csv` says how often
+an agent calls; this says when, which is what tells a policy that waits for its blocker from one
+that waits for its own next call, and where, which tells a crash in a doorway from one beside a
+blocker.
 """
 
 from __future__ import annotations
@@ -37,6 +39,9 @@ class CallTiming:
     recipient_moved: float | None  # when a recipient of the first call first stood MOVED away
     still: float  # time the agent stood still while alive and not yet arrived
     arrival: float | None
+    crash: float | None = None  # when it crashed (removed from the world)
+    crash_at: tuple[float, float] | None = None  # where it stood the step before
+    calls_before_crash: int = 0
 
 
 def call_timing(trajectory: Trajectory, agent: int, dt: float, goal_radius: float) -> CallTiming:
@@ -60,7 +65,13 @@ def call_timing(trajectory: Trajectory, agent: int, dt: float, goal_radius: floa
     before = np.arange(speed.size) < (arrival_row if arrival_row is not None else speed.size)
     still = float(((speed < STILL) & trajectory.alive[1:, agent] & before).sum() * dt)
     arrival = arrival_row * dt if arrival_row is not None else None
-    return CallTiming(len(own), first_call, distance, moved, still, arrival)
+    removed = np.flatnonzero(~trajectory.alive[:, agent])
+    if not removed.size:
+        return CallTiming(len(own), first_call, distance, moved, still, arrival)
+    row = int(removed[0])
+    x, y = (float(v) for v in pos[row - 1, agent])
+    before_crash = sum(1 for r, _ in own if r < row)
+    return CallTiming(len(own), first_call, distance, moved, still, arrival, row * dt, (x, y), before_crash)
 
 
 def _median(values: Sequence[float | None]) -> str:
@@ -89,6 +100,23 @@ def table(timings: Sequence[CallTiming], converged: Sequence[bool]) -> str:
     return "\n".join(lines)
 
 
+def crash_table(timings: Sequence[CallTiming], cell: float = 0.5) -> str:
+    """A markdown table of where the agent crashed: one row per `cell`-metre square, most crashes first."""
+    crashed = [t for t in timings if t.crash_at is not None]
+    cells: dict[tuple[float, float], list[CallTiming]] = {}
+    for t in crashed:
+        x, y = t.crash_at
+        cells.setdefault(((np.floor(x / cell) + 0.5) * cell, (np.floor(y / cell) + 0.5) * cell), []).append(t)
+    lines = [
+        f"| crashed near (x, y), {cell} m squares | n | when (s) | after a call |",
+        "|---|---:|---:|---:|",
+    ]
+    for (x, y), group in sorted(cells.items(), key=lambda item: -len(item[1])):
+        after = sum(t.calls_before_crash > 0 for t in group)
+        lines.append(f"| ({x:.2f}, {y:.2f}) | {len(group)} | {_median([t.crash for t in group])} | {after} |")
+    return "\n".join(lines)
+
+
 def main(argv: Sequence[str] | None = None) -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("run", help="a run folder or one of its checkpoints")
@@ -108,6 +136,10 @@ def main(argv: Sequence[str] | None = None) -> None:
     timings = [call_timing(t, args.agent, env_config.dt, env_config.goal_radius) for t in log.trajectories]
     print(f"{run_dir}: {args.episodes} set-spawn episodes of {log.scenario}, agent {args.agent}, seed {args.seed}")
     print(table(timings, [success[t.episode] for t in log.trajectories]))
+    crashes = sum(t.crash is not None for t in timings)
+    print(f"\nagent {args.agent} crashed in {crashes} of {len(timings)} episodes")
+    if crashes:
+        print(crash_table(timings))
 
 
 if __name__ == "__main__":

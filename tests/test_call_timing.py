@@ -50,6 +50,7 @@ def test_one_call_timed_by_hand(call_timing):
     assert t.recipient_moved == pytest.approx(0.5)  # 0.1 m at row 4 is under the 0.2 m threshold
     assert t.still == pytest.approx(0.3)  # steps 4-6 (rows 3 -> 6), before the arrival at row 8
     assert t.arrival == pytest.approx(0.8)
+    assert (t.crash, t.crash_at, t.calls_before_crash) == (None, None, 0)
 
 
 def test_the_other_agent_and_a_crash(call_timing):
@@ -60,6 +61,9 @@ def test_the_other_agent_and_a_crash(call_timing):
     crashed = call_timing.call_timing(episode([True] * 5 + [False] * 4), agent=0, dt=0.1, goal_radius=0.05)
     assert crashed.still == pytest.approx(0.1)  # only the step into row 4 is stood alive
     assert crashed.arrival is None  # its last row is on the goal, but it is no longer in the world
+    assert crashed.crash == pytest.approx(0.5)  # removed at row 5
+    assert crashed.crash_at == pytest.approx((0.3, 0.0))  # where it stood at row 4
+    assert crashed.calls_before_crash == 1
 
 
 def test_table_groups_by_outcome_and_calls(call_timing):
@@ -76,3 +80,15 @@ def test_table_groups_by_outcome_and_calls(call_timing):
     assert lines[1].startswith("| converged | 2 | 1 | 3.10 |")
     assert lines[2] == "| not converged | 0 | 1 | - | - | - | 0.00 | - |"
     assert len(lines) == 3
+
+
+def test_crash_table_counts_by_square(call_timing):
+    T = call_timing.CallTiming
+    rows = [
+        T(0, None, None, None, 0.0, None, 3.1, (-2.92, -0.63), 0),
+        T(0, None, None, None, 0.0, None, 3.5, (-2.92, -0.98), 0),
+        T(1, 3.2, 2.3, 4.1, 0.0, None, 5.2, (-0.26, -0.28), 1),
+        T(1, 3.2, 2.3, 4.1, 0.5, 9.4),
+    ]
+    lines = call_timing.crash_table(rows).splitlines()[2:]
+    assert lines == ["| (-2.75, -0.75) | 2 | 3.30 | 0 |", "| (-0.25, -0.25) | 1 | 5.20 | 1 |"]
