@@ -63,6 +63,8 @@ SUMMARISED = (
     *(m[0] for m in COMPARED),
     "voice_reminders_per_episode",
     "arrival_time_0",
+    "arrival_rate_0",
+    "crash_rate_0",
     "inducer_success_rate",
     "inducee_success_rate",
 )
@@ -628,6 +630,8 @@ def build_report(paths: Sequence[str | Path], out: str | Path) -> dict[str, Any]
 
     more = [("voice_reminders_per_episode", "voice reminders / ep. (all agents)", 1.0, 2),
             ("arrival_time_0", "arrival time, target (s)", 1.0, 2),
+            ("arrival_rate_0", "target reached its goal (%)", 100.0, 1),
+            ("crash_rate_0", "target crashed (%)", 100.0, 1),
             ("inducer_success_rate", "inducer success (%)", 100.0, 1),
             ("inducee_success_rate", "inducee success (%)", 100.0, 1)]  # fmt: skip
     lines += ["## Further metrics", ""]

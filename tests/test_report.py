@@ -42,6 +42,8 @@ def fake_metrics(success, conv, collisions, reminders):
         "voice_reminders_target": (reminders, reminders - 0.1, reminders + 0.1),
         "voice_reminders_per_episode": (2 * reminders, 2 * reminders - 0.2, 2 * reminders + 0.2),
         "arrival_time_0": (conv - 1, conv - 1.5, conv - 0.5),
+        "arrival_rate_0": (success + 0.01, success, success + 0.02),
+        "crash_rate_0": (1 - success - 0.01, 1 - success - 0.02, 1 - success),
         "inducer_success_rate": (0.5, 0.4, 0.6),
         "inducee_success_rate": (0.25, 0.2, 0.3),
     }
@@ -106,6 +108,8 @@ def test_the_report_of_fake_runs_has_the_right_means_and_intervals(runs, tmp_pat
     assert "65.0 [1.5, 128.5]" in md and "19.00 [6.29, 31.71]" in md
     assert "| 66.2 |" in md and "| 17.4 |" in md and "| 2.45 |" in md and "not given" in md
     assert "2/3 (missing test results)" in md
+    # Further metrics, one seed: voice reminders (all), target's arrival time, reached (%), crashed (%), ...
+    assert "| s3_no_inducement | 0.00 [-0.20, 0.20] | 28.50 [28.00, 29.00] | 4.0 [3.0, 5.0] | 96.0 [95.0, 97.0] |" in md
     assert str(missing) in md and "## Runs missing test results" in md
     assert result["missing"] == [
         {"path": str(missing), "experiment": "s3_inducement", "seed": 2, "problem": "missing test results"}
