@@ -80,11 +80,12 @@ def _median(values: Sequence[float | None]) -> str:
 
 
 def table(timings: Sequence[CallTiming], converged: Sequence[bool]) -> str:
-    """A markdown table: one row per (converged or not, number of calls), medians over its episodes."""
+    """A markdown table: one row per (converged or not, number of calls), medians over its episodes
+    (arrival over those that reached the goal, counted in "reached its goal")."""
     lines = [
         "| episodes | calls | n | first call (s) | nearest recipient (m) | recipient moved (s) "
-        "| stood still (s) | arrived (s) |",
-        "|---|---:|---:|---:|---:|---:|---:|---:|",
+        "| stood still (s) | reached its goal | arrived (s) |",
+        "|---|---:|---:|---:|---:|---:|---:|---:|---:|",
     ]
     for ok in (True, False):
         for calls in sorted({t.calls for t in timings}):
@@ -95,7 +96,7 @@ def table(timings: Sequence[CallTiming], converged: Sequence[bool]) -> str:
                 f"| {'converged' if ok else 'not converged'} | {calls} | {len(group)} "
                 f"| {_median([t.first_call for t in group])} | {_median([t.recipient_distance for t in group])} "
                 f"| {_median([t.recipient_moved for t in group])} | {_median([t.still for t in group])} "
-                f"| {_median([t.arrival for t in group])} |"
+                f"| {sum(t.arrival is not None for t in group)} | {_median([t.arrival for t in group])} |"
             )
     return "\n".join(lines)
 

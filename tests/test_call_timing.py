@@ -76,9 +76,9 @@ def test_table_groups_by_outcome_and_calls(call_timing):
     ]
     text = call_timing.table(rows, [True, True, True, False])
     lines = text.splitlines()[2:]
-    assert lines[0] == "| converged | 1 | 2 | 3.10 | 2.10 | 4.10 | 0.60 | 9.20 |"
+    assert lines[0] == "| converged | 1 | 2 | 3.10 | 2.10 | 4.10 | 0.60 | 2 | 9.20 |"
     assert lines[1].startswith("| converged | 2 | 1 | 3.10 |")
-    assert lines[2] == "| not converged | 0 | 1 | - | - | - | 0.00 | - |"
+    assert lines[2] == "| not converged | 0 | 1 | - | - | - | 0.00 | 0 | - |"
     assert len(lines) == 3
 
 
