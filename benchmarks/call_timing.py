@@ -6,7 +6,7 @@ Loads a run's policy, runs `--episodes` set-spawn episodes with sampled actions 
 test, seed `--seed`), keeps every episode's trajectory, and prints one row per number of voice
 reminders the `--agent` (default the target) used, over the converged episodes and the others:
 when it first called and how far its nearest recipient was, when a recipient of that call first
-stood 0.2 m from where it was called, how long the agent stood still (under 0.5 m/s, alive, not yet
+stood 0.2 m from where it stood at the call, how long the agent stood still (under 0.5 m/s, alive, not yet
 on its goal) and when it arrived; then where it crashed, if it did. `episodes.csv` says how often
 an agent calls; this says when, which is what tells a policy that waits for its blocker from one
 that waits for its own next call, and where, which tells a crash in a doorway from one beside a
@@ -128,11 +128,13 @@ def main(argv: Sequence[str] | None = None) -> None:
 
     from inducenav.evaluation.rollout import run_episodes
     from inducenav.experiment import load_policy
+    from inducenav.sim.scenario import load_scenario
 
     policy, scenario, env_config, run_dir = load_policy(args.run)
+    n_agents = load_scenario(scenario, env_config).n_agents
+    if not 0 <= args.agent < n_agents:  # before the episodes are played, not after
+        raise SystemExit(f"--agent {args.agent}: the scenario has agents 0-{n_agents - 1}")
     log = run_episodes(policy, scenario, env_config, args.episodes, seed=args.seed, trajectories=args.episodes)
-    if not 0 <= args.agent < log.n_agents:
-        raise SystemExit(f"--agent {args.agent}: the scenario has agents 0-{log.n_agents - 1}")
     success = {r["episode"]: bool(r["success"]) for r in log.records}
     timings = [call_timing(t, args.agent, env_config.dt, env_config.goal_radius) for t in log.trajectories]
     print(f"{run_dir}: {args.episodes} set-spawn episodes of {log.scenario}, agent {args.agent}, seed {args.seed}")
