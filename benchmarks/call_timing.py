@@ -44,13 +44,12 @@ class CallTiming:
     calls_before_crash: int = 0
 
 
-def call_timing(trajectory: Trajectory, agent: int, dt: float, goal_radius: float) -> CallTiming:
-    """`agent`'s calls in one recorded episode (`dt`: seconds per step; on its goal within `goal_radius`)."""
+def call_timing(trajectory: Trajectory, agent: int, dt: float, arrival: float | None) -> CallTiming:
+    """`agent`'s calls in one recorded episode (`dt`: seconds per step; `arrival`: when the agent first
+    stood on its goal, None if never, as the episode's record says: `arrived_i`, `arrival_time_i`)."""
     pos = trajectory.positions  # [T + 1, N, 2]
     own = [(row, recipients) for row, inducer, recipients in trajectory.events if inducer == agent]
-    to_goal = np.linalg.norm(pos[:, agent] - trajectory.goals[agent], axis=-1)
-    on_goal = np.flatnonzero((to_goal < goal_radius) & trajectory.alive[:, agent])
-    arrival_row = int(on_goal[0]) if on_goal.size else None
+    arrival_row = round(arrival / dt) if arrival is not None else None
     first_call = distance = moved = None
     if own:
         row, recipients = own[0]
@@ -64,7 +63,6 @@ def call_timing(trajectory: Trajectory, agent: int, dt: float, goal_radius: floa
     speed = np.linalg.norm(np.diff(pos[:, agent], axis=0), axis=-1) / dt  # [T]
     before = np.arange(speed.size) < (arrival_row if arrival_row is not None else speed.size)
     still = float(((speed < STILL) & trajectory.alive[1:, agent] & before).sum() * dt)
-    arrival = arrival_row * dt if arrival_row is not None else None
     removed = np.flatnonzero(~trajectory.alive[:, agent])
     if not removed.size:
         return CallTiming(len(own), first_call, distance, moved, still, arrival)
@@ -135,10 +133,11 @@ def main(argv: Sequence[str] | None = None) -> None:
     if not 0 <= args.agent < n_agents:  # before the episodes are played, not after
         raise SystemExit(f"--agent {args.agent}: the scenario has agents 0-{n_agents - 1}")
     log = run_episodes(policy, scenario, env_config, args.episodes, seed=args.seed, trajectories=args.episodes)
-    success = {r["episode"]: bool(r["success"]) for r in log.records}
-    timings = [call_timing(t, args.agent, env_config.dt, env_config.goal_radius) for t in log.trajectories]
+    records = {r["episode"]: r for r in log.records}
+    arrival = {e: r[f"arrival_time_{args.agent}"] if r[f"arrived_{args.agent}"] else None for e, r in records.items()}
+    timings = [call_timing(t, args.agent, env_config.dt, arrival[t.episode]) for t in log.trajectories]
     print(f"{run_dir}: {args.episodes} set-spawn episodes of {log.scenario}, agent {args.agent}, seed {args.seed}")
-    print(table(timings, [success[t.episode] for t in log.trajectories]))
+    print(table(timings, [bool(records[t.episode]["success"]) for t in log.trajectories]))
     crashes = sum(t.crash is not None for t in timings)
     print(f"\nagent {args.agent} crashed in {crashes} of {len(timings)} episodes")
     if crashes:

@@ -43,24 +43,24 @@ def episode(alive_0: list[bool] | None = None) -> Trajectory:
 
 
 def test_one_call_timed_by_hand(call_timing):
-    t = call_timing.call_timing(episode(), agent=0, dt=0.1, goal_radius=0.05)
+    t = call_timing.call_timing(episode(), agent=0, dt=0.1, arrival=0.8)
     assert t.calls == 1  # agent 1's event is not agent 0's call
     assert t.first_call == pytest.approx(0.1)
     assert t.recipient_distance == pytest.approx(2.0)
     assert t.recipient_moved == pytest.approx(0.5)  # 0.1 m at row 4 is under the 0.2 m threshold
     assert t.still == pytest.approx(0.3)  # steps 4-6 (rows 3 -> 6), before the arrival at row 8
-    assert t.arrival == pytest.approx(0.8)
+    early = call_timing.call_timing(episode(), agent=0, dt=0.1, arrival=0.5)
+    assert early.still == pytest.approx(0.2)  # stood still is counted only until the arrival: steps 4-5
     assert (t.crash, t.crash_at, t.calls_before_crash) == (None, None, 0)
 
 
 def test_the_other_agent_and_a_crash(call_timing):
-    blue = call_timing.call_timing(episode(), agent=1, dt=0.1, goal_radius=0.05)
+    blue = call_timing.call_timing(episode(), agent=1, dt=0.1, arrival=None)
     assert (blue.calls, blue.first_call, blue.arrival) == (1, pytest.approx(0.6), None)
     assert blue.recipient_distance == pytest.approx(np.hypot(1.8, 0.3))
     assert blue.recipient_moved == pytest.approx(0.8)  # agent 0 is 0.15 m on at row 7, 0.3 m at row 8
-    crashed = call_timing.call_timing(episode([True] * 5 + [False] * 4), agent=0, dt=0.1, goal_radius=0.05)
+    crashed = call_timing.call_timing(episode([True] * 5 + [False] * 4), agent=0, dt=0.1, arrival=None)
     assert crashed.still == pytest.approx(0.1)  # only the step into row 4 is stood alive
-    assert crashed.arrival is None  # its last row is on the goal, but it is no longer in the world
     assert crashed.crash == pytest.approx(0.5)  # removed at row 5
     assert crashed.crash_at == pytest.approx((0.3, 0.0))  # where it stood at row 4
     assert crashed.calls_before_crash == 1
