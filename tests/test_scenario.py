@@ -18,6 +18,7 @@ import yaml
 from inducenav.sim.config import SimConfig
 from inducenav.sim.geometry import box_axes, boxes_overlap_boxes, boxes_overlap_segments, point_segment_distance
 from inducenav.sim.scenario import SCENARIO_DIR, Scenario, ScenarioError, available_scenarios, load_scenario
+from tests.conftest import room
 
 PACKAGED = ("s1", "s2_1", "s2_2", "s2_2_wide", "s3")
 CONFIG = SimConfig.default()
@@ -127,15 +128,7 @@ def test_route_length_helper_is_exact_on_an_axis_line_and_blocks_thin_walls():
 def _data(agents=None, walls=(), region=None, **extra):
     """A scenario mapping for a 15 x 15 m room; `agents` is a list of (spawn, goal)."""
     agents = agents if agents is not None else [([-5.0, 0.0, 0.0], [5.0, 0.0]), ([-5.0, 3.0, 90.0], [5.0, 3.0])]
-    data = {
-        "name": "custom",
-        "n_agents": len(agents),
-        "room": [15.0, 15.0],
-        "walls": [list(w) for w in walls],
-        "agents": [{"spawn": list(s), "goal": list(g)} for s, g in agents],
-    }
-    if region is not None:
-        data["random_spawn"] = {"region": list(region)}
+    data = room(agents, walls, name="custom", region=region)
     data.update(extra)
     return data
 
