@@ -78,6 +78,25 @@ def test_the_s2_corridor_demonstrator_calls_once_and_blue_makes_way(scenario):
     assert sum(r[f"voice_reminders_{i}"] for i in range(1, 5)) == 0
 
 
+@pytest.mark.parametrize("scenario", ["s2_2", "s2_1"])
+def test_the_corridor_target_keeps_its_line_until_lane_from_x(scenario):
+    # It walks on y = 0 (the spawn's line) through the corridor's mouth at x = -2.5, then at x >= -2.2 steps
+    # seven 0.07 m strafes down to -0.49, while blue, called at 2.4 m, steps aside: it loses nothing
+    # standing there, and with the sideways steps no longer taken at the spawn it converges 0.4 s sooner.
+    config = SimConfig.default()
+    env = InduceNavEnv(scenario, config, num_envs=1)
+    log = run_episodes(S2Demonstrator(env, "corridor", lane_from_x=-2.2), scenario, config, 1, env=env, trajectories=1)
+    r, target = log.records[0], log.trajectories[0].positions[:, 0]
+    assert r["success"] and r["convergence_time"] == pytest.approx(9.0) and r["inducer_successes_0"] == 1
+    before = target[:, 0] < -2.2
+    assert np.abs(target[before, 1]).max() < 1e-6  # its line until then
+    stepping = np.flatnonzero(~before)[:8]
+    assert target[stepping, 1] == pytest.approx([-0.07 * k for k in range(8)], abs=1e-6)
+    assert target[stepping, 0] == pytest.approx(target[stepping[0], 0])  # sideways steps only: it stands in x
+    with pytest.raises(ValueError, match="lane_from_x=inf must be a finite x"):
+        S2Demonstrator(env, "corridor", lane_from_x=float("inf"))
+
+
 def margins_beside_blue(scenario, wall_y, **options):
     """(target's lane y, blue's heading in degrees, the target's room below, its room up to blue) when
     the scripted target comes beside a stepped-aside blue."""
@@ -175,6 +194,9 @@ def test_each_demonstrators_conf_file_lists_its_options_with_the_scripts_default
         signature = inspect.signature(build.func if hasattr(build, "func") else build)
         for key, value in options.items():
             default = signature.parameters[key].default
+            if default is None or value is None:  # an option off by default (lane_from_x)
+                assert value is default is None, (name, key)
+                continue
             assert np.allclose(np.asarray(value, dtype=float), np.asarray(default, dtype=float)), (name, key)
 
 
@@ -224,7 +246,10 @@ def test_options_of_another_demonstrator_are_refused_when_the_config_is_read():
     corridor = ("+experiment=s2_2_inducement", "imitation=s2_corridor")
     options = to_objects(composed(*corridor))["imitation"].options
     assert options["aside"] == [0.0, 0.5] and options["lane_y"] == -0.47
-    refused = r"imitation.options for imitation.demonstrator='s2_lower_route': \['aside', 'lane_y'\] not allowed"
+    refused = (
+        r"imitation.options for imitation.demonstrator='s2_lower_route': "
+        r"\['aside', 'lane_from_x', 'lane_y'\] not allowed"
+    )
     with pytest.raises(ConfigError, match=refused):
         to_objects(composed(*corridor, "imitation.demonstrator=s2_lower_route"))
     moved = to_objects(composed(*corridor, "imitation.options.aside=[0.0,0.6]"))

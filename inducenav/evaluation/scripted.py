@@ -19,6 +19,7 @@ from __future__ import annotations
 
 import dataclasses
 import functools
+import math
 from collections.abc import Callable, Mapping
 from typing import Any
 
@@ -207,7 +208,8 @@ class S2Demonstrator:
     """S2's set spawn solved by script, along `route`:
 
     - `"corridor"` (the paper's inducement solution): the target steps right into a lane at
-      `lane_y` (strafing, so its heading stays exactly along the corridor), walks it, calls when blue
+      `lane_y` (strafing, so its heading stays exactly along the corridor; at its spawn, or with
+      `lane_from_x` once it has walked its spawn's line to that x), walks it, calls when blue
       is 1.4-2.4 m ahead and still in the way, and waits 1.6 m behind it; blue, once called, turns
       and walks to `aside` (up against the corridor's upper wall, its narrow side across; it stops
       within 0.1 m of it, at y = 0.41 m, leaving the target in its lane 0.2 m to spare: 0.085 m above
@@ -230,6 +232,7 @@ class S2Demonstrator:
         route: str,
         *,
         lane_y: float = -0.47,
+        lane_from_x: float | None = None,
         aside: tuple[float, float] = (0.0, 0.5),
         lower_waypoints: tuple[tuple[float, float], tuple[float, float]] = ((-3.3, -6.5), (3.3, -6.5)),
         upper_waypoints: tuple[tuple[float, float], tuple[float, float]] = ((-2.0, 3.4), (3.0, 3.4)),
@@ -242,6 +245,9 @@ class S2Demonstrator:
             raise ValueError(f"S2's demonstrator scripts 5 agents, the scenario has {env.world.n_agents}")
         self.env, self.route = env, route
         self.lane_y, self.aside = float(lane_y), _points("aside", aside, (2,))
+        if lane_from_x is not None and not math.isfinite(lane_from_x):
+            raise ValueError(f"lane_from_x={lane_from_x!r} must be a finite x (metres) or None (from the spawn)")
+        self.lane_from_x = -math.inf if lane_from_x is None else float(lane_from_x)
         waypoints = ("lower_waypoints", lower_waypoints) if route == "lower" else ("upper_waypoints", upper_waypoints)
         self.waypoints = _points(*waypoints, (2, 2))
         if not all(a in (1, 2, 3, 4) for a in priority) or len(set(priority)) != len(priority):
@@ -267,8 +273,9 @@ class S2Demonstrator:
             points[:, 1] = np.where((called & ~past)[:, None], self.aside, w.goal[:, 1])
             corridor_end = self.aside[0] + 3.0
             in_lane = target[:, 0] < corridor_end
+            steps = in_lane & (target[:, 0] >= self.lane_from_x)  # before `lane_from_x` it keeps its line
             drift = target[:, 1] - self.lane_y  # back into the lane whenever it is off by more than 4 cm
-            strafe = np.where(in_lane & (drift > 0.04), RIGHT, np.where(in_lane & (drift < -0.04), LEFT, NO_MOVE))
+            strafe = np.where(steps & (drift > 0.04), RIGHT, np.where(steps & (drift < -0.04), LEFT, NO_MOVE))
             ahead = np.stack([target[:, 0] + 2.0, target[:, 1]], axis=-1)  # straight on along the lane
             points[:, 0] = np.where(in_lane[:, None], ahead, w.goal[:, 0])
             go[:, 0] &= ~(in_the_way & (gap < 1.6))
@@ -327,7 +334,9 @@ _GIVE_WAY = ("priority", "give_way_distance")
 DEMONSTRATORS = {
     "s3_scripted": Demonstrator(s3_demonstrator, calls=True, options=("call_distance", "call_zone")),
     "s2_corridor": Demonstrator(
-        functools.partial(S2Demonstrator, route="corridor"), calls=True, options=("lane_y", "aside", *_GIVE_WAY)
+        functools.partial(S2Demonstrator, route="corridor"),
+        calls=True,
+        options=("lane_y", "lane_from_x", "aside", *_GIVE_WAY),
     ),
     "s2_lower_route": Demonstrator(
         functools.partial(S2Demonstrator, route="lower"), calls=False, options=("lower_waypoints", *_GIVE_WAY)
