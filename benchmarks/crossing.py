@@ -33,7 +33,7 @@ def crossing(trajectory: Trajectory, agent: int, x: float) -> float | None:
 def band(y: float, width: float) -> float:
     """The centre of `y`'s band: bands are `width` wide and centred on multiples of it (so that a
     lateral position reached in whole sideways steps from 0 sits in the middle of one)."""
-    return float(np.round(y / width) * width)
+    return float(np.round(y / width) * width) + 0.0  # + 0.0: the band at 0 prints as +0.00, not -0.00
 
 
 def crossing_table(

@@ -48,6 +48,7 @@ def test_bands_centre_on_whole_steps(crossing):
     assert crossing.band(-0.30, step) == pytest.approx(-0.28)  # 4.29 steps: the fourth band
     assert crossing.band(-0.32, step) == pytest.approx(-0.35)  # 4.57 steps: the fifth
     assert crossing.band(0.02, 0.1) == pytest.approx(0.0)
+    assert f"{crossing.band(-0.01, step):+.2f}" == "+0.00"
 
 
 def record(success: int, arrived: int, crashed: int, calls: int) -> dict[str, float]:
