@@ -228,6 +228,7 @@ def test_the_demonstrators_geometry_comes_from_its_options():
         ("s2_corridor", {"aside": [0.0, 0.5, 1.0]}, r"aside=\[0.0, 0.5, 1.0\] must be \[x, y\]"),
         ("s2_lower_route", {"lower_waypoints": [[-3.3, -6.5]]}, r"lower_waypoints=.* must be \[\[x, y\], \[x, y\]\]"),
         ("s2_corridor", {"priority": [4, 4, 3]}, "must list distinct agents among 1-4"),
+        ("s2_corridor", {"lane_from_x": "mouth"}, "lane_from_x='mouth' must be a finite x"),
         ("s2_upper_route", {"give_way_distance": 0.0}, "give_way_distance=0.0 must be > 0"),
         ("s3_scripted", {"call_distance": -1.0}, "call_distance=-1.0 must be > 0"),
         ("s2_corridor", {"lower_waypoints": [[0, 0], [1, 1]]}, r"\['lower_waypoints'\] not allowed: .* \['aside', "),

@@ -245,9 +245,13 @@ class S2Demonstrator:
             raise ValueError(f"S2's demonstrator scripts 5 agents, the scenario has {env.world.n_agents}")
         self.env, self.route = env, route
         self.lane_y, self.aside = float(lane_y), _points("aside", aside, (2,))
-        if lane_from_x is not None and not math.isfinite(lane_from_x):
+        try:
+            from_x = -math.inf if lane_from_x is None else float(lane_from_x)
+        except (TypeError, ValueError):
+            from_x = math.nan
+        if lane_from_x is not None and not math.isfinite(from_x):
             raise ValueError(f"lane_from_x={lane_from_x!r} must be a finite x (metres) or None (from the spawn)")
-        self.lane_from_x = -math.inf if lane_from_x is None else float(lane_from_x)
+        self.lane_from_x = from_x
         waypoints = ("lower_waypoints", lower_waypoints) if route == "lower" else ("upper_waypoints", upper_waypoints)
         self.waypoints = _points(*waypoints, (2, 2))
         if not all(a in (1, 2, 3, 4) for a in priority) or len(set(priority)) != len(priority):
