@@ -52,19 +52,19 @@ def crossing_table(
     keys = sorted((k for k in groups if k is not None), reverse=True) + ([None] if None in groups else [])
     for key in keys:
         group = groups[key]
-        n = len(group)
-
-        def share(column: str, group=group, n=n) -> str:
-            count = sum(bool(r[column]) for r in group)
-            return f"{count} ({count / n:.0%})"
-
         calls = np.mean([float(r[f"voice_reminders_{agent}"]) for r in group])
         where = "never" if key is None else f"{key:+.2f}"
         lines.append(
-            f"| {where} | {n} | {share('success')} | {share(f'arrived_{agent}')} "
-            f"| {share(f'crashed_{agent}')} | {calls:.2f} |"
+            f"| {where} | {len(group)} | {_share(group, 'success')} | {_share(group, f'arrived_{agent}')} "
+            f"| {_share(group, f'crashed_{agent}')} | {calls:.2f} |"
         )
     return "\n".join(lines)
+
+
+def _share(group: Sequence[Mapping[str, float]], column: str) -> str:
+    """How many of `group`'s records have `column` set, and what share."""
+    count = sum(bool(r[column]) for r in group)
+    return f"{count} ({count / len(group):.0%})"
 
 
 def main(argv: Sequence[str] | None = None) -> None:
