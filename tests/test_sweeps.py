@@ -264,13 +264,16 @@ def _paper_study():
     path = Path(__file__).resolve().parents[1] / "benchmarks" / "paper_study.py"
     spec = importlib.util.spec_from_file_location("paper_study", path)
     module = importlib.util.module_from_spec(spec)
+    sys.modules[spec.name] = module  # where its dataclasses look their annotations up
     spec.loader.exec_module(module)
     return module
 
 
 def test_the_paper_study_plan_has_three_seeds_for_s3_and_s2_2_and_one_seed_of_all_first():
     study = _paper_study()
-    runs = study.planned_runs(None, None)
+    plan = study.load_plan(study.DEFAULT_PLAN)
+    assert plan.budget is None and all(p.overrides == () for p in plan.experiments.values())
+    runs = study.planned_runs(plan, None, None)
     experiments = {p.stem for p in (Path(__file__).resolve().parents[1] / "conf" / "experiment").glob("*.yaml")}
     assert {name for name, _ in runs} == experiments  # every experiment of conf/experiment, no other
     assert len(runs) == len(set(runs)) == 17
@@ -278,13 +281,101 @@ def test_the_paper_study_plan_has_three_seeds_for_s3_and_s2_2_and_one_seed_of_al
     assert all(seeds[n] == [0, 1, 2] for n in ("s3_inducement", "s3_no_inducement", "s2_2_inducement"))
     assert seeds["s2_2_no_inducement"] == [0, 1, 2] and seeds["s1_ideal"] == [0]
     assert [s for _, s in runs[:9]] == [0] * 9  # a study stopped early still has every experiment
-    assert study.planned_runs({"s3_inducement"}, [1, 2]) == [("s3_inducement", 1), ("s3_inducement", 2)]
+    assert study.planned_runs(plan, {"s3_inducement"}, [1, 2]) == [("s3_inducement", 1), ("s3_inducement", 2)]
     # Given seeds replace the plan's, also for an experiment the plan runs once.
-    assert study.planned_runs({"s1_ideal", "s1_inducement"}, [1, 2]) == [
+    assert study.planned_runs(plan, {"s1_ideal", "s1_inducement"}, [1, 2]) == [
         ("s1_inducement", 1), ("s1_ideal", 1), ("s1_inducement", 2), ("s1_ideal", 2),
     ]  # fmt: skip
     with pytest.raises(SystemExit, match="s3_inducment"):
-        study.planned_runs({"s3_inducment"}, None)
+        study.planned_runs(plan, {"s3_inducment"}, None)
+
+
+def test_the_cloned_plan_runs_the_same_17_runs_at_cpu_finetune_cloning_each_walled_variant_its_own_way():
+    study = _paper_study()
+    plan = study.load_plan(study.PLANS / "cloned.yaml")
+    paper = study.load_plan(study.DEFAULT_PLAN)
+    assert plan.budget == "cpu_finetune"
+    assert study.planned_runs(plan, None, None) == study.planned_runs(paper, None, None)
+    cloned = {name: dict(o.split("=", 1) for o in p.overrides) for name, p in plan.experiments.items()}
+    assert cloned["s3_inducement"] == {"imitation": "s3_scripted"}
+    assert cloned["s2_2_no_inducement"] == {"imitation": "s2_lower_route"}
+    assert cloned["s2_1_no_inducement"] == {"imitation": "s2_upper_route"}
+    lane = {"imitation": "s2_corridor", "imitation.options.lane_from_x": "-2.2"}
+    assert cloned["s2_2_inducement"] == cloned["s2_1_inducement"] == lane
+    assert not any(cloned[n] for n in ("s3_no_inducement", "s1_no_inducement", "s1_inducement", "s1_ideal"))
+
+
+@pytest.mark.parametrize(
+    ("text", "message"),
+    [
+        (
+            "experiments: {s3_inducment: {seeds: 1}}",
+            "experiments.s3_inducment: unknown experiment; allowed: .*s3_inducement",
+        ),
+        ("experiments: {s3_inducement: {seeds: 0}}", r"experiments.s3_inducement.seeds=0: .*integer >= 1"),
+        ("experiments: {s3_inducement: {seeds: two}}", r"experiments.s3_inducement.seeds='two'"),
+        (
+            "experiments: {s3_inducement: {seeds: 1, overrides: imitation=off}}",
+            r"s3_inducement.overrides='imitation=off'",
+        ),
+        (
+            "experiments: {s3_inducement: {seeds: 1, overrides: [imitation]}}",
+            r"s3_inducement.overrides=\['imitation'\]",
+        ),
+        ("experiments: {s3_inducement: {seeds: 1, seed: 2}}", r"experiments.s3_inducement=.*'seeds' and optionally"),
+        ("experiments: {s3_inducement: 3}", r"experiments.s3_inducement=3"),
+        ("experiment: {s3_inducement: {seeds: 1}}", r"unknown key\(s\) \['experiment'\]"),
+        ("budget: [cpu]\nexperiments: {s3_inducement: {seeds: 1}}", r"budget=\['cpu'\]"),
+        ("experiments: {}", r"experiments=\{\}"),
+        ("[1, 2]", "a plan is a mapping"),
+        ("experiments: {s3_inducement: {seeds: 1}", "cannot read it"),
+    ],
+)
+def test_a_bad_plan_file_is_refused_naming_the_file_the_key_and_what_is_allowed(tmp_path, text, message):
+    study = _paper_study()
+    path = tmp_path / "plan.yaml"
+    path.write_text(text)
+    with pytest.raises(SystemExit, match=message) as error:
+        study.load_plan(path)
+    assert str(path) in str(error.value)
+
+
+def test_a_study_checks_every_new_run_before_the_first_starts_and_names_the_one_that_cannot(tmp_path, monkeypatch):
+    study = _paper_study()
+    plan = tmp_path / "plan.yaml"
+    # The second experiment's demonstrator scripts S3: it cannot solve S2-2, which is found before any run starts.
+    plan.write_text(
+        "experiments:\n"
+        "  s3_inducement: {seeds: 1, overrides: [imitation=s3_scripted]}\n"
+        "  s2_2_inducement: {seeds: 1, overrides: [imitation=s3_scripted, imitation.episodes=2]}\n"
+    )
+    started = []
+    monkeypatch.setattr(study, "run_one", lambda *args: started.append(args))
+    argv = ["paper_study.py", "--plan", str(plan), "--out", str(tmp_path / "out"), "--work", str(tmp_path / "work")]
+    monkeypatch.setattr(sys, "argv", [*argv, "budget=smoke"])
+    with pytest.raises(
+        SystemExit, match=r"s2_2_inducement seed 0 \(.*\): imitation.demonstrator='s3_scripted' converges in 0%"
+    ):
+        study.main()
+    # A bad option value, a bad override of the command line, each named.
+    monkeypatch.setattr(sys, "argv", [*argv, "--only", "s3_inducement", "imitation.options.call_distance=far"])
+    with pytest.raises(SystemExit, match="s3_inducement seed 0 .*call_distance"):
+        study.main()
+    monkeypatch.setattr(sys, "argv", [*argv, "--only", "s3_inducement", "budget.stage2_episodes=-1"])
+    with pytest.raises(SystemExit, match=r"budget.stage2_episodes=-1 must be >= 0"):
+        study.main()
+    assert started == [] and not (tmp_path / "work").exists()  # nothing ran, nothing was made
+
+    # Checked, they run with the plan's overrides, then those of the command line.
+    monkeypatch.setattr(study, "run_one", lambda *args: started.append(args) or {"run_dir": str(tmp_path / "x")})
+    monkeypatch.setattr(study, "git", lambda *args: "")
+    monkeypatch.setattr(study, "machine", lambda: {})
+    monkeypatch.setattr(study.subprocess, "run", lambda *args, **kwargs: None)  # the report
+    monkeypatch.setattr(sys, "argv", [*argv, "--only", "s3_inducement", "budget=smoke", "curiosity=off"])
+    study.main()
+    assert [(name, seed, budget, extra) for name, seed, budget, _, extra in started] == [
+        ("s3_inducement", 0, "cpu", ["imitation=s3_scripted", "budget=smoke", "curiosity=off"])
+    ]
 
 
 def test_each_paper_study_invocation_records_its_machine_and_each_run_where_it_ran(tmp_path, monkeypatch):
@@ -298,6 +389,8 @@ def test_each_paper_study_invocation_records_its_machine_and_each_run_where_it_r
         run_dir.mkdir(parents=True)
         meta = {"git_commit": f"c{seed}", "cpu": f"cpu{seed}", "precision": ["bfloat16", "float32"][seed]}
         (run_dir / "meta.json").write_text(json.dumps(meta))
+        (run_dir / ".hydra").mkdir()
+        (run_dir / ".hydra" / "overrides.yaml").write_text(yaml.safe_dump([f"seed={seed}", *extra]))
         return {"experiment": name, "seed": seed, "run_dir": str(run_dir), "returncode": 0, "wall_s": 1.0}
 
     monkeypatch.setattr(study, "run_one", fake_run)
@@ -306,7 +399,8 @@ def test_each_paper_study_invocation_records_its_machine_and_each_run_where_it_r
     for seed, cpu in ((0, "first machine"), (1, "second machine")):
         monkeypatch.setattr(study, "machine", lambda cpu=cpu: {"cpu": cpu})
         monkeypatch.setattr(sys, "argv", ["paper_study.py", "--out", str(out), "--work", str(work),
-                                          "--only", "s3_inducement", "--seeds", str(seed)])  # fmt: skip
+                                          "--only", "s3_inducement", "--seeds", str(seed)]
+                                          + ["curiosity=off"] * seed)  # fmt: skip
         study.main()
     saved = json.loads((out / "study.json").read_text())
     assert saved["machine"] == {"cpu": "written by an old version"}  # kept, not overwritten
@@ -314,3 +408,6 @@ def test_each_paper_study_invocation_records_its_machine_and_each_run_where_it_r
     runs = saved["runs"]
     assert (runs["s3_inducement_seed0"]["cpu"], runs["s3_inducement_seed0"]["precision"]) == ("cpu0", "bfloat16")
     assert (runs["s3_inducement_seed1"]["cpu"], runs["s3_inducement_seed1"]["commit"]) == ("cpu1", "c1")
+    # ... and what each run was made with, as Hydra kept it (the default plan adds nothing; the command line, its own)
+    assert runs["s3_inducement_seed0"]["overrides"] == ["seed=0"]
+    assert runs["s3_inducement_seed1"]["overrides"] == ["seed=1", "curiosity=off"]

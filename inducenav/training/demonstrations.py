@@ -22,6 +22,7 @@ from inducenav.envs.torchrl_env import InduceNavEnv
 from inducenav.evaluation.scripted import DEMONSTRATORS
 from inducenav.sim import ACTION_NVEC, SimConfig
 from inducenav.sim.config import ConfigError
+from inducenav.training.config import ImitationConfig
 
 
 @dataclasses.dataclass
@@ -36,6 +37,22 @@ class Demonstrations:
     dropped_masked: int  # samples whose demonstrated choice the mask forbade (left out)
 
 
+def build_demonstrator(env: InduceNavEnv, demonstrator: str, options: Mapping[str, Any] | None = None):
+    """The demonstrator `demonstrator` (a name in `DEMONSTRATORS`) on `env`, built with the keyword
+    `options` of its geometry; a ConfigError naming the option where it cannot be (a value of the wrong
+    type or out of range, a scenario it does not script)."""
+    if demonstrator not in DEMONSTRATORS:
+        raise ConfigError(f"imitation.demonstrator={demonstrator!r} is not allowed: one of {sorted(DEMONSTRATORS)}")
+    options = dict(options or {})
+    try:
+        DEMONSTRATORS[demonstrator].check_options(options)
+        return DEMONSTRATORS[demonstrator].build(env, **options)
+    except ValueError as error:
+        raise ConfigError(
+            f"imitation.demonstrator={demonstrator!r} with imitation.options={options!r} cannot run: {error}"
+        ) from error
+
+
 def record_demonstrations(
     scenario,
     env_config: SimConfig,
@@ -48,17 +65,8 @@ def record_demonstrations(
 ) -> Demonstrations:
     """`episodes` full-length episodes of `demonstrator` (a name in `DEMONSTRATORS`, built with the
     keyword `options` of its geometry) on the set spawn."""
-    if demonstrator not in DEMONSTRATORS:
-        raise ConfigError(f"imitation.demonstrator={demonstrator!r} is not allowed: one of {sorted(DEMONSTRATORS)}")
-    options = dict(options or {})
     env = InduceNavEnv(scenario, env_config.replace(spawn="set"), num_envs=episodes, seed=seed)
-    try:
-        DEMONSTRATORS[demonstrator].check_options(options)
-        policy = DEMONSTRATORS[demonstrator].build(env, **options)
-    except ValueError as error:
-        raise ConfigError(
-            f"imitation.demonstrator={demonstrator!r} with imitation.options={options!r} cannot run: {error}"
-        ) from error
+    policy = build_demonstrator(env, demonstrator, options)
     rng = np.random.default_rng(seed)
     keep: list[TensorDict] = []
     running = torch.ones(episodes, dtype=torch.bool)  # each environment records its first episode only
@@ -104,3 +112,25 @@ def _allowed(samples: TensorDict) -> torch.Tensor:
     mask, action = samples.get("action_mask"), samples.get("action")
     offsets = torch.tensor(np.concatenate([[0], np.cumsum(ACTION_NVEC)[:-1]]))
     return torch.gather(mask, -1, action + offsets).all(-1)
+
+
+def demonstrate(scenario, env_config: SimConfig, imitation: ImitationConfig, *, seed: int = 0) -> Demonstrations:
+    """`imitation`'s demonstrations of `scenario` (`record_demonstrations`), refused with a ConfigError
+    where the demonstrator converges in fewer than `imitation.min_success` of its episodes: it does not
+    show a solution of this scenario (a demonstrator of another situation, say)."""
+    demos = record_demonstrations(
+        scenario,
+        env_config,
+        imitation.demonstrator,
+        episodes=imitation.episodes,
+        noise=imitation.noise,
+        seed=seed,
+        options=imitation.options,
+    )
+    if demos.success_rate < imitation.min_success:
+        raise ConfigError(
+            f"imitation.demonstrator={imitation.demonstrator!r} converges in {demos.success_rate:.0%} of its "
+            f"{demos.episodes} episodes on this scenario's set spawn, below imitation.min_success="
+            f"{imitation.min_success}; it does not demonstrate a solution here"
+        )
+    return demos
