@@ -14,6 +14,7 @@ import subprocess
 import sys
 from pathlib import Path
 
+import numpy as np
 import pytest
 import yaml
 from hydra import compose, initialize_config_dir
@@ -303,6 +304,48 @@ def test_the_cloned_plan_runs_the_same_17_runs_at_cpu_finetune_cloning_each_wall
     lane = {"imitation": "s2_corridor", "imitation.options.lane_from_x": "-2.2"}
     assert cloned["s2_2_inducement"] == cloned["s2_1_inducement"] == lane
     assert not any(cloned[n] for n in ("s3_no_inducement", "s1_no_inducement", "s1_inducement", "s1_ideal"))
+
+
+def _flat(tree, prefix=""):
+    out = {}
+    for key, value in tree.items():
+        out |= _flat(value, f"{prefix}{key}.") if isinstance(value, dict) else {f"{prefix}{key}": value}
+    return out
+
+
+def test_the_runs_of_results_paper_study_cloned_are_what_the_cloned_plan_composes():
+    """The combined report (`results/paper-study-cloned/sources.txt`: runs of several studies) stands for
+    the cloned plan: each run's saved config is what the plan composes for its experiment and seed, up to
+    the display keys and the demonstrator options a config file exposed after the run (which must then
+    equal the demonstrator's own default)."""
+    import inspect
+
+    from inducenav.evaluation.scripted import S2Demonstrator, s3_demonstrator
+
+    study = _paper_study()
+    plan = study.load_plan(study.PLANS / "cloned.yaml")
+    sources = (ROOT / "results" / "paper-study-cloned" / "sources.txt").read_text().split()
+    assert {Path(s).name.rsplit("_seed", 1)[0] for s in sources} == set(plan.experiments)
+    defaults = {
+        name: param.default
+        for build in (S2Demonstrator, s3_demonstrator)
+        for name, param in inspect.signature(build).parameters.items()
+        if param.default is not inspect.Parameter.empty
+    }
+    for source in sources:
+        name, seed = Path(source).name.rsplit("_seed", 1)
+        overrides = study.new_run_overrides(name, int(seed), plan.budget, list(plan.experiments[name].overrides))
+        with initialize_config_dir(config_dir=str(CONF), version_base="1.3"):
+            planned = _flat(OmegaConf.to_container(compose(config_name="config", overrides=overrides), resolve=True))
+        saved = _flat(OmegaConf.to_container(inducenav.experiment.load_run_config(ROOT / source), resolve=True))
+        for key in sorted(set(planned) | set(saved)):
+            if key == "progress" or key.startswith("logger."):
+                continue
+            if key.startswith("imitation.options.") and key not in saved:
+                option = key.removeprefix("imitation.options.")
+                assert np.allclose(planned[key], defaults[option]), (source, key)
+                continue
+            assert planned.get(key, "<absent>") == saved.get(key, "<absent>"), (source, key)
 
 
 @pytest.mark.parametrize(
