@@ -37,22 +37,6 @@ class Demonstrations:
     dropped_masked: int  # samples whose demonstrated choice the mask forbade (left out)
 
 
-def build_demonstrator(env: InduceNavEnv, demonstrator: str, options: Mapping[str, Any] | None = None):
-    """The demonstrator `demonstrator` (a name in `DEMONSTRATORS`) on `env`, built with the keyword
-    `options` of its geometry; a ConfigError naming the option where it cannot be (a value of the wrong
-    type or out of range, a scenario it does not script)."""
-    if demonstrator not in DEMONSTRATORS:
-        raise ConfigError(f"imitation.demonstrator={demonstrator!r} is not allowed: one of {sorted(DEMONSTRATORS)}")
-    options = dict(options or {})
-    try:
-        DEMONSTRATORS[demonstrator].check_options(options)
-        return DEMONSTRATORS[demonstrator].build(env, **options)
-    except ValueError as error:
-        raise ConfigError(
-            f"imitation.demonstrator={demonstrator!r} with imitation.options={options!r} cannot run: {error}"
-        ) from error
-
-
 def record_demonstrations(
     scenario,
     env_config: SimConfig,
@@ -65,8 +49,17 @@ def record_demonstrations(
 ) -> Demonstrations:
     """`episodes` full-length episodes of `demonstrator` (a name in `DEMONSTRATORS`, built with the
     keyword `options` of its geometry) on the set spawn."""
+    if demonstrator not in DEMONSTRATORS:
+        raise ConfigError(f"imitation.demonstrator={demonstrator!r} is not allowed: one of {sorted(DEMONSTRATORS)}")
+    options = dict(options or {})
     env = InduceNavEnv(scenario, env_config.replace(spawn="set"), num_envs=episodes, seed=seed)
-    policy = build_demonstrator(env, demonstrator, options)
+    try:
+        DEMONSTRATORS[demonstrator].check_options(options)
+        policy = DEMONSTRATORS[demonstrator].build(env, **options)
+    except ValueError as error:
+        raise ConfigError(
+            f"imitation.demonstrator={demonstrator!r} with imitation.options={options!r} cannot run: {error}"
+        ) from error
     rng = np.random.default_rng(seed)
     keep: list[TensorDict] = []
     running = torch.ones(episodes, dtype=torch.bool)  # each environment records its first episode only
