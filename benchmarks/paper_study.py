@@ -124,24 +124,21 @@ def new_run_overrides(name: str, seed: int, budget: str, extra: list[str]) -> li
 
 
 def check_new_runs(runs: list[tuple[str, list[str]]]) -> None:
-    """Check every `(label, overrides)` before any training starts, as `python -m inducenav` would
-    at its start: the composed config (the schema's types, then `to_objects`' semantic checks) and,
-    where it clones, its demonstrations (recorded in a second or so: the demonstrator must build
-    with its options and solve the scenario)."""
+    """Check every `(label, overrides)` before any training starts, with what `python -m inducenav`
+    does at its start (`build_trainer`, about a second each): the composed config against the schema
+    and `to_objects`' semantic checks, the networks, and where it clones, its demonstrations (the
+    demonstrator must build with its options and solve the scenario)."""
     if not runs:
         return
     from hydra import compose, initialize_config_dir
 
-    from inducenav.config import to_objects  # (importing it registers the schema)
-    from inducenav.training.demonstrations import demonstrate
+    from inducenav.__main__ import CONF_DIR
+    from inducenav.experiment import build_trainer
 
-    with initialize_config_dir(config_dir=str(REPO / "conf"), version_base="1.3"):
+    with initialize_config_dir(config_dir=CONF_DIR, version_base="1.3"):
         for label, overrides in runs:
             try:
-                cfg = compose(config_name="config", overrides=overrides)
-                objs = to_objects(cfg)
-                if objs["imitation"].enabled:
-                    demonstrate(objs["scenario"], objs["env"], objs["imitation"], seed=cfg.seed)
+                build_trainer(compose(config_name="config", overrides=overrides))
             except Exception as error:  # Hydra's, OmegaConf's and our ConfigError, each naming the key
                 raise SystemExit(f"{label} ({' '.join(overrides)}): {error}") from None
 

@@ -22,7 +22,6 @@ from inducenav.envs.torchrl_env import InduceNavEnv
 from inducenav.evaluation.scripted import DEMONSTRATORS
 from inducenav.sim import ACTION_NVEC, SimConfig
 from inducenav.sim.config import ConfigError
-from inducenav.training.config import ImitationConfig
 
 
 @dataclasses.dataclass
@@ -105,25 +104,3 @@ def _allowed(samples: TensorDict) -> torch.Tensor:
     mask, action = samples.get("action_mask"), samples.get("action")
     offsets = torch.tensor(np.concatenate([[0], np.cumsum(ACTION_NVEC)[:-1]]))
     return torch.gather(mask, -1, action + offsets).all(-1)
-
-
-def demonstrate(scenario, env_config: SimConfig, imitation: ImitationConfig, *, seed: int = 0) -> Demonstrations:
-    """`imitation`'s demonstrations of `scenario` (`record_demonstrations`), refused with a ConfigError
-    where the demonstrator converges in fewer than `imitation.min_success` of its episodes: it does not
-    show a solution of this scenario (a demonstrator of another situation, say)."""
-    demos = record_demonstrations(
-        scenario,
-        env_config,
-        imitation.demonstrator,
-        episodes=imitation.episodes,
-        noise=imitation.noise,
-        seed=seed,
-        options=imitation.options,
-    )
-    if demos.success_rate < imitation.min_success:
-        raise ConfigError(
-            f"imitation.demonstrator={imitation.demonstrator!r} converges in {demos.success_rate:.0%} of its "
-            f"{demos.episodes} episodes on this scenario's set spawn, below imitation.min_success="
-            f"{imitation.min_success}; it does not demonstrate a solution here"
-        )
-    return demos

@@ -37,8 +37,9 @@ from inducenav.objectives.behavioral_cloning import BehavioralCloningLoss
 from inducenav.objectives.poca_loss import POCALoss
 from inducenav.objectives.schedules import Schedule
 from inducenav.sim import ACTION_NVEC, SimConfig
+from inducenav.sim.config import ConfigError
 from inducenav.training.config import AlgoConfig, CuriosityConfig, ImitationConfig, ModelConfig
-from inducenav.training.demonstrations import demonstrate
+from inducenav.training.demonstrations import record_demonstrations
 
 # ML-Agents' schedule floors (mlagents-poca.md 5).
 LR_FLOOR, EPSILON_FLOOR, BETA_FLOOR = 1e-10, 0.1, 1e-5
@@ -213,7 +214,21 @@ class POCATrainer:
     def _prepare_imitation(self, imitation: ImitationConfig) -> None:
         """Record the demonstrations (a second or so; the same every time for a seed, so a resumed
         run needs nothing saved) and refuse a demonstrator that does not solve the scenario."""
-        demos = demonstrate(self.scenario, self.env_config, imitation, seed=self.seed)
+        demos = record_demonstrations(
+            self.scenario,
+            self.env_config,
+            imitation.demonstrator,
+            episodes=imitation.episodes,
+            noise=imitation.noise,
+            seed=self.seed,
+            options=imitation.options,
+        )
+        if demos.success_rate < imitation.min_success:
+            raise ConfigError(
+                f"imitation.demonstrator={imitation.demonstrator!r} converges in {demos.success_rate:.0%} of its "
+                f"{demos.episodes} episodes on this scenario's set spawn, below imitation.min_success="
+                f"{imitation.min_success}; it does not demonstrate a solution here"
+            )
         self.demonstrations = demos
         self.bc_loss = BehavioralCloningLoss(self.policy, strength=imitation.strength)
         self.demo_buffer = TensorDictReplayBuffer(
