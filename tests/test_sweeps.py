@@ -291,7 +291,7 @@ def test_the_paper_study_plan_has_three_seeds_for_s3_and_s2_2_and_one_seed_of_al
         study.planned_runs(plan, {"s3_inducment"}, None)
 
 
-def test_the_cloned_plan_runs_the_same_17_runs_at_cpu_finetune_cloning_each_walled_variant_its_own_way():
+def test_the_cloned_plan_runs_the_same_17_runs_at_cpu_finetune_cloning_each_walled_variant_its_own_way_and_s1_quiet():
     study = _paper_study()
     plan = study.load_plan(study.PLANS / "cloned.yaml")
     paper = study.load_plan(study.DEFAULT_PLAN)
@@ -303,7 +303,8 @@ def test_the_cloned_plan_runs_the_same_17_runs_at_cpu_finetune_cloning_each_wall
     assert cloned["s2_1_no_inducement"] == {"imitation": "s2_upper_route"}
     lane = {"imitation": "s2_corridor", "imitation.options.lane_from_x": "-2.2"}
     assert cloned["s2_2_inducement"] == cloned["s2_1_inducement"] == lane
-    assert not any(cloned[n] for n in ("s3_no_inducement", "s1_no_inducement", "s1_inducement", "s1_ideal"))
+    assert cloned["s1_inducement"] == {"model.actor.voice_prior": "0.02"}
+    assert not any(cloned[n] for n in ("s3_no_inducement", "s1_no_inducement", "s1_ideal"))
 
 
 def _flat(tree, prefix=""):
