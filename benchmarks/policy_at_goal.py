@@ -1,6 +1,6 @@
 """What does a policy do once its agent has arrived? Its action probabilities by distance from the goal.
 
-    python benchmarks/policy_at_goal.py RUN_OR_CHECKPOINT [--episodes 200] [--agent 0] [--seed 0]
+    python benchmarks/policy_at_goal.py RUN_OR_CHECKPOINT [--episodes 200] [--agent 0] [--seed 0] [--sweep-at S]
 
 Loads a run's policy and plays `--episodes` set-spawn episodes with sampled actions (the protocol's
 test, seed `--seed`, one episode per environment). From the step the `--agent` (default the target)
@@ -10,6 +10,11 @@ printed per band of distance (in goal radii): how many steps, the mean probabili
 and rotation choice, how often the goal was behind it (more than 135 degrees off its heading), and
 the mean probability of the rotation that turns towards the goal against the one that turns away.
 Then how many of the agents that arrived left the goal disc again, and how many of those crashed.
+
+`--sweep-at S`: also play 8 episodes for S seconds and, in the state each has reached, set the
+agent's goal-angle observation to each of a row of values (nothing else changed) and print the mean
+probabilities of its turns and linear choices: which way the policy turns for a goal on its left or
+right, behind or ahead, where the agent stands then (typically on its goal).
 
 A policy that holds its goal stands still on it; one that dithers shows it here: where the goal is
 behind and the two turns are equally likely, sampled turns cancel and the agent cannot face its
@@ -120,6 +125,56 @@ def play(policy, scenario, env_config, episodes: int, agent: int, seed: int) -> 
     return steps, counts
 
 
+#: goal angles (radians) at which `angle_sweep` asks the policy
+SWEEP = tuple(np.pi * a for a in (-1.0, -0.95, -0.9, -0.75, -0.5, -0.25, 0.0, 0.25, 0.5, 0.75, 0.9, 0.95, 1.0))
+
+
+def angle_sweep(policy, scenario, env_config, agent: int, at_s: float, seed: int, envs: int = 8) -> str:
+    """Play `envs` sampled set-spawn episodes for `at_s` seconds, then ask the policy again in each
+    environment's state with only `agent`'s goal-angle observation replaced by each of `SWEEP`: a
+    markdown table of the mean turn and linear probabilities per angle, and the agent's distance
+    from its goal in that state."""
+    import torch
+    from torchrl.envs.utils import ExplorationType, set_exploration_type, step_mdp
+
+    from inducenav.envs.torchrl_env import InduceNavEnv
+    from inducenav.evaluation.rollout import torch_threads
+
+    steps = round(at_s / env_config.dt)
+    if not 0 <= steps < round(env_config.episode_length / env_config.dt):
+        raise ValueError(f"--sweep-at {at_s}: must be in [0, {env_config.episode_length}) seconds")
+    env = InduceNavEnv(scenario, env_config, num_envs=envs, seed=seed)
+    n_lin = len(LINEAR)
+    key = ("agents", "observation", "goal")
+    with torch_threads(1), torch.random.fork_rng(devices=[]), torch.no_grad():
+        torch.manual_seed(seed)
+        with set_exploration_type(ExplorationType.RANDOM):
+            td = env.reset()
+            for _ in range(steps):
+                td = step_mdp(env.step(policy(td)), exclude_action=True)
+            distance = np.linalg.norm(env.world.pos[:, agent] - env.world.goal[:, agent], axis=-1)
+            alive = env.world.alive[:, agent]
+            lines = [
+                f"after {steps * env_config.dt:g} s: agent {agent} alive in {int(alive.sum())} of {envs} "
+                f"environments, {np.median(distance):.2f} m from its goal (median)",
+                "",
+                "| goal angle / pi | " + " | ".join(f"P(turn {c})" for c in ROTATION) + " | "
+                + " | ".join(f"P({c})" for c in LINEAR) + " |",
+                "|---:|" + "---:|" * (len(ROTATION) + len(LINEAR)),
+            ]  # fmt: skip
+            for angle in SWEEP:
+                asked = td.clone()
+                goal = asked.get(key).clone()
+                goal[:, agent, 1] = angle / np.pi
+                asked.set(key, goal)
+                logits = policy(asked).get(("agents", "logits"))[:, agent].float().numpy()
+                turn = _softmax(logits[:, n_lin : n_lin + len(ROTATION)]).mean(0)
+                linear = _softmax(logits[:, :n_lin]).mean(0)
+                cells = [f"{p:.2f}" for p in (*turn, *linear)]
+                lines.append(f"| {angle / np.pi:+.2f} | " + " | ".join(cells) + " |")
+    return "\n".join(lines)
+
+
 def _softmax(x: np.ndarray) -> np.ndarray:
     e = np.exp(x - x.max(axis=-1, keepdims=True))
     return e / e.sum(axis=-1, keepdims=True)
@@ -131,6 +186,8 @@ def main(argv: Sequence[str] | None = None) -> None:
     parser.add_argument("--episodes", type=int, default=200)
     parser.add_argument("--agent", type=int, default=0, help="whose steps (default 0, the target)")
     parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument("--sweep-at", type=float, default=None, metavar="S",
+                        help="also sweep the goal-angle observation in the states reached after S seconds")  # fmt: skip
     args = parser.parse_args(argv)
     if args.episodes < 1:
         raise SystemExit(f"--episodes {args.episodes}: must be at least 1")
@@ -142,6 +199,8 @@ def main(argv: Sequence[str] | None = None) -> None:
     n_agents = load_scenario(scenario, env_config).n_agents
     if not 0 <= args.agent < n_agents:  # before the episodes are played, not after
         raise SystemExit(f"--agent {args.agent}: the scenario has agents 0-{n_agents - 1}")
+    if args.sweep_at is not None and not 0 <= args.sweep_at < env_config.episode_length:
+        raise SystemExit(f"--sweep-at {args.sweep_at}: must be in [0, {env_config.episode_length}) seconds")
     steps, counts = play(policy, scenario, env_config, args.episodes, args.agent, args.seed)
     print(f"{run_dir}: {args.episodes} set-spawn episodes, agent {args.agent}, seed {args.seed}, "
           f"goal radius {env_config.goal_radius} m")  # fmt: skip
@@ -150,6 +209,8 @@ def main(argv: Sequence[str] | None = None) -> None:
         f"\nagent {args.agent} arrived in {counts['arrived']} of {counts['episodes']} episodes, left the goal disc "
         f"again in {counts['left']} and crashed after leaving it in {counts['crashed after leaving']}"
     )
+    if args.sweep_at is not None:
+        print("\n" + angle_sweep(policy, scenario, env_config, args.agent, args.sweep_at, args.seed))
 
 
 if __name__ == "__main__":

@@ -60,3 +60,20 @@ def test_play_keeps_steps_from_arrival_on(policy_at_goal):
     np.testing.assert_allclose(steps.linear.sum(-1), 1.0, rtol=1e-5)
     np.testing.assert_allclose(steps.rotation.sum(-1), 1.0, rtol=1e-5)
     assert (np.abs(steps.angle) <= np.pi + 1e-6).all()
+
+
+def test_angle_sweep_asks_every_angle(policy_at_goal):
+    """One row per swept angle, each row's turn and linear probabilities summing to 1; an out-of-range
+    time is refused, naming it."""
+    from inducenav.models.actor import ActorNetwork, make_actor
+
+    config = SimConfig.default(episode_length=3.0)
+    policy = make_actor(ActorNetwork(80, slice(75, 77), (5, 3, 2), hidden_units=16, num_layers=2))
+    text = policy_at_goal.angle_sweep(policy, "s3", config, agent=1, at_s=0.5, seed=0, envs=2)
+    rows = [line for line in text.splitlines() if line.startswith("| ") and line[2] in "+-"]
+    assert [float(r.split("|")[1]) for r in rows] == pytest.approx([a / np.pi for a in policy_at_goal.SWEEP], abs=0.005)
+    for row in rows:
+        cells = [float(c) for c in row.strip("|").split("|")[1:]]
+        assert sum(cells[:3]) == pytest.approx(1.0, abs=0.02) and sum(cells[3:]) == pytest.approx(1.0, abs=0.03)
+    with pytest.raises(ValueError, match="sweep-at 3.0"):
+        policy_at_goal.angle_sweep(policy, "s3", config, agent=1, at_s=3.0, seed=0)
