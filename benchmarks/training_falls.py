@@ -3,10 +3,11 @@
     python benchmarks/training_falls.py RUN [RUN ...] [--stage stage2] [--last 5]
 
 Reads each run's CSV training log (`logs/csv/*/scalars/<stage>/episode/success_rate.csv`: one point
-per logged round of training episodes) and prints one row per run: how many points, the best, the
-last and the mean of the last `--last`, and the largest fall below the best seen so far, with the
-point where it happened. The test measures the policy at the end of stage 2, so a run whose success
-fell late and did not recover tests below what it had learned; one that fell and recovered does not.
+per iteration in which training episodes ended, the success over those episodes) and prints one row
+per run: how many points, the best, the last and the mean of the last `--last`, and the largest fall
+below the best seen so far, with the point where it happened. The test measures the policy at the
+end of stage 2, so a run whose success fell late and did not recover tests below what it had learned;
+one that fell and recovered does not.
 """
 
 from __future__ import annotations
@@ -87,7 +88,7 @@ def main(argv: Sequence[str] | None = None) -> None:
     for run in args.runs:
         success = read_success(run, args.stage)
         rows.append((run.name, None if success is None or success.size == 0 else falls(success, args.last)))
-    print(f"{args.stage}: training success (`episode/success_rate`), one point per logged round")
+    print(f"{args.stage}: training success (`episode/success_rate`), one point per iteration that ended episodes")
     print(table(rows, args.last))
 
 
