@@ -16,9 +16,9 @@ agent's goal-angle observation to each of a row of values (nothing else changed)
 probabilities of its turns and linear choices: which way the policy turns for a goal on its left or
 right, behind or ahead, where the agent stands then (typically on its goal).
 
-A policy that holds its goal stands still on it; one that dithers shows it here: where the goal is
-behind and the two turns are equally likely, sampled turns cancel and the agent cannot face its
-goal again, while a small forward probability walks it further off.
+A policy that holds its goal stands still on it; one that walks off shows it here: with the goal
+behind it, it turns away from the goal rather than towards it (so it never faces it again), while a
+small forward probability walks it further off (S2-1 seed 2 of `results/paper-study-imitation-s2-lane/`).
 """
 
 from __future__ import annotations
