@@ -88,7 +88,6 @@ def play(policy, scenario, env_config, episodes: int, agent: int, seed: int) -> 
 
     env = InduceNavEnv(scenario, env_config, num_envs=episodes, seed=seed)
     world = env.world
-    n_lin = len(LINEAR)
     arrived = np.zeros(episodes, dtype=bool)
     left = np.zeros(episodes, dtype=bool)
     crashed_after = np.zeros(episodes, dtype=bool)
@@ -107,11 +106,11 @@ def play(policy, scenario, env_config, episodes: int, agent: int, seed: int) -> 
                 td = policy(td)
                 keep = arrived & alive & ~finished
                 if keep.any():
-                    logits = td.get(("agents", "logits"))[:, agent].float().numpy()[keep]
+                    linear, rotation = _branch_probs(td.get(("agents", "logits"))[:, agent])
                     kept["distance"].append(distance[keep])
                     kept["angle"].append(td.get(("agents", "observation", "goal"))[:, agent, 1].numpy()[keep] * np.pi)
-                    kept["linear"].append(_softmax(logits[:, :n_lin]))
-                    kept["rotation"].append(_softmax(logits[:, n_lin : n_lin + len(ROTATION)]))
+                    kept["linear"].append(linear[keep])
+                    kept["rotation"].append(rotation[keep])
                 td = env.step(td)
                 crashed_after |= left & ~world.alive[:, agent] & ~finished
                 done = td.get(("next", "done")).reshape(episodes).numpy()
@@ -144,7 +143,6 @@ def angle_sweep(policy, scenario, env_config, agent: int, at_s: float, seed: int
     if not 0 <= steps < round(env_config.episode_length / env_config.dt):
         raise ValueError(f"--sweep-at {at_s}: must be in [0, {env_config.episode_length}) seconds")
     env = InduceNavEnv(scenario, env_config, num_envs=envs, seed=seed)
-    n_lin = len(LINEAR)
     key = ("agents", "observation", "goal")
     with torch_threads(1), torch.random.fork_rng(devices=[]), torch.no_grad():
         torch.manual_seed(seed)
@@ -167,17 +165,19 @@ def angle_sweep(policy, scenario, env_config, agent: int, at_s: float, seed: int
                 goal = asked.get(key).clone()
                 goal[:, agent, 1] = angle / np.pi
                 asked.set(key, goal)
-                logits = policy(asked).get(("agents", "logits"))[:, agent].float().numpy()
-                turn = _softmax(logits[:, n_lin : n_lin + len(ROTATION)]).mean(0)
-                linear = _softmax(logits[:, :n_lin]).mean(0)
+                linear, turn = (p.mean(0) for p in _branch_probs(policy(asked).get(("agents", "logits"))[:, agent]))
                 cells = [f"{p:.2f}" for p in (*turn, *linear)]
                 lines.append(f"| {angle / np.pi:+.2f} | " + " | ".join(cells) + " |")
     return "\n".join(lines)
 
 
-def _softmax(x: np.ndarray) -> np.ndarray:
-    e = np.exp(x - x.max(axis=-1, keepdims=True))
-    return e / e.sum(axis=-1, keepdims=True)
+def _branch_probs(logits) -> tuple[np.ndarray, np.ndarray]:
+    """The linear and rotation choices' probabilities under the distribution the policy samples from."""
+    from inducenav.models.actor import MultiBranchCategorical
+    from inducenav.sim.world import ACTION_NVEC
+
+    branches = MultiBranchCategorical(logits.float(), nvec=ACTION_NVEC).branches
+    return branches[0].probs.numpy(), branches[1].probs.numpy()
 
 
 def main(argv: Sequence[str] | None = None) -> None:

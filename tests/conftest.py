@@ -1,6 +1,13 @@
-"""Shared helpers: small hand-made scenarios whose geometry a test can compute by hand."""
+"""Shared helpers: small hand-made scenarios whose geometry a test can compute by hand, and the
+benchmark scripts (not a package) loaded as modules."""
 
 from __future__ import annotations
+
+import importlib.util
+import sys
+from collections.abc import Callable, Iterator
+from pathlib import Path
+from types import ModuleType
 
 import numpy as np
 import pytest
@@ -38,3 +45,26 @@ def act(world: World, linear=0, rotation=0, induce=0) -> np.ndarray:
 @pytest.fixture
 def default_config() -> SimConfig:
     return SimConfig.default()
+
+
+BENCHMARKS = Path(__file__).resolve().parents[1] / "benchmarks"
+
+
+@pytest.fixture(scope="session")
+def load_benchmark() -> Iterator[Callable[[str], ModuleType]]:
+    """`load_benchmark("call_timing")` imports `benchmarks/call_timing.py` once per session, registered
+    in `sys.modules` under its name (where its dataclasses look their annotations up); removed after."""
+    loaded: dict[str, ModuleType] = {}
+
+    def load(name: str) -> ModuleType:
+        if name not in loaded:
+            spec = importlib.util.spec_from_file_location(name, BENCHMARKS / f"{name}.py")
+            module = importlib.util.module_from_spec(spec)
+            sys.modules[name] = module
+            spec.loader.exec_module(module)
+            loaded[name] = module
+        return loaded[name]
+
+    yield load
+    for name in loaded:
+        sys.modules.pop(name, None)

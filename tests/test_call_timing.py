@@ -2,10 +2,6 @@
 
 from __future__ import annotations
 
-import importlib.util
-import sys
-from pathlib import Path
-
 import numpy as np
 import pytest
 
@@ -13,14 +9,8 @@ from inducenav.evaluation.rollout import Trajectory
 
 
 @pytest.fixture(scope="module")
-def call_timing():
-    path = Path(__file__).resolve().parents[1] / "benchmarks" / "call_timing.py"
-    spec = importlib.util.spec_from_file_location("call_timing", path)
-    module = importlib.util.module_from_spec(spec)
-    sys.modules[spec.name] = module  # its dataclass looks its module up there
-    spec.loader.exec_module(module)
-    yield module
-    del sys.modules[spec.name]
+def call_timing(load_benchmark):
+    return load_benchmark("call_timing")
 
 
 def episode(alive_0: list[bool] | None = None) -> Trajectory:

@@ -2,10 +2,6 @@
 
 from __future__ import annotations
 
-import importlib.util
-import sys
-from pathlib import Path
-
 import numpy as np
 import pytest
 
@@ -13,14 +9,8 @@ from inducenav.evaluation.rollout import Trajectory
 
 
 @pytest.fixture(scope="module")
-def crossing():
-    path = Path(__file__).resolve().parents[1] / "benchmarks" / "crossing.py"
-    spec = importlib.util.spec_from_file_location("crossing", path)
-    module = importlib.util.module_from_spec(spec)
-    sys.modules[spec.name] = module
-    spec.loader.exec_module(module)
-    yield module
-    del sys.modules[spec.name]
+def crossing(load_benchmark):
+    return load_benchmark("crossing")
 
 
 def walk(xs: list[float], ys: list[float], alive: list[bool] | None = None) -> Trajectory:

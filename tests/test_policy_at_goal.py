@@ -2,10 +2,6 @@
 
 from __future__ import annotations
 
-import importlib.util
-import sys
-from pathlib import Path
-
 import numpy as np
 import pytest
 
@@ -13,14 +9,8 @@ from inducenav.sim import SimConfig
 
 
 @pytest.fixture(scope="module")
-def policy_at_goal():
-    path = Path(__file__).resolve().parents[1] / "benchmarks" / "policy_at_goal.py"
-    spec = importlib.util.spec_from_file_location("policy_at_goal", path)
-    module = importlib.util.module_from_spec(spec)
-    sys.modules[spec.name] = module  # its dataclass looks its module up there
-    spec.loader.exec_module(module)
-    yield module
-    del sys.modules[spec.name]
+def policy_at_goal(load_benchmark):
+    return load_benchmark("policy_at_goal")
 
 
 def test_table_bands_and_turns_by_hand(policy_at_goal):

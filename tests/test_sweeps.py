@@ -258,20 +258,12 @@ def test_two_trial_optuna_sweep(tmp_path):
     assert any(all(trial[k] == pytest.approx(best[k]) for k in OPTUNA_KEYS) for trial in trials)
 
 
-def _paper_study():
-    import importlib.util
-    from pathlib import Path
-
-    path = Path(__file__).resolve().parents[1] / "benchmarks" / "paper_study.py"
-    spec = importlib.util.spec_from_file_location("paper_study", path)
-    module = importlib.util.module_from_spec(spec)
-    sys.modules[spec.name] = module  # where its dataclasses look their annotations up
-    spec.loader.exec_module(module)
-    return module
+@pytest.fixture(scope="module")
+def study(load_benchmark):
+    return load_benchmark("paper_study")
 
 
-def test_the_paper_study_plan_has_three_seeds_for_s3_and_s2_2_and_one_seed_of_all_first():
-    study = _paper_study()
+def test_the_paper_study_plan_has_three_seeds_for_s3_and_s2_2_and_one_seed_of_all_first(study):
     plan = study.load_plan(study.DEFAULT_PLAN)
     assert plan.budget is None and all(p.overrides == () for p in plan.experiments.values())
     runs = study.planned_runs(plan, None, None)
@@ -291,8 +283,9 @@ def test_the_paper_study_plan_has_three_seeds_for_s3_and_s2_2_and_one_seed_of_al
         study.planned_runs(plan, {"s3_inducment"}, None)
 
 
-def test_the_cloned_plan_runs_the_same_17_runs_at_cpu_finetune_cloning_each_walled_variant_its_own_way_and_s1_quiet():
-    study = _paper_study()
+def test_the_cloned_plan_runs_the_same_17_runs_at_cpu_finetune_cloning_each_walled_variant_its_own_way_and_s1_quiet(
+    study,
+):
     plan = study.load_plan(study.PLANS / "cloned.yaml")
     paper = study.load_plan(study.DEFAULT_PLAN)
     assert plan.budget == "cpu_finetune"
@@ -314,7 +307,7 @@ def _flat(tree, prefix=""):
     return out
 
 
-def test_the_runs_of_results_paper_study_cloned_are_what_the_cloned_plan_composes():
+def test_the_runs_of_results_paper_study_cloned_are_what_the_cloned_plan_composes(study):
     """The combined report (`results/paper-study-cloned/sources.txt`: runs of several studies) stands for
     the cloned plan: each run's saved config is what the plan composes for its experiment and seed, up to
     the display keys and the demonstrator options a config file exposed after the run (which must then
@@ -323,7 +316,6 @@ def test_the_runs_of_results_paper_study_cloned_are_what_the_cloned_plan_compose
 
     from inducenav.evaluation.scripted import S2Demonstrator, s3_demonstrator
 
-    study = _paper_study()
     plan = study.load_plan(study.PLANS / "cloned.yaml")
     sources = (ROOT / "results" / "paper-study-cloned" / "sources.txt").read_text().split()
     assert {Path(s).name.rsplit("_seed", 1)[0] for s in sources} == set(plan.experiments)
@@ -375,8 +367,7 @@ def test_the_runs_of_results_paper_study_cloned_are_what_the_cloned_plan_compose
         ("experiments: {s3_inducement: {seeds: 1}", "cannot read it"),
     ],
 )
-def test_a_bad_plan_file_is_refused_naming_the_file_the_key_and_what_is_allowed(tmp_path, text, message):
-    study = _paper_study()
+def test_a_bad_plan_file_is_refused_naming_the_file_the_key_and_what_is_allowed(study, tmp_path, text, message):
     path = tmp_path / "plan.yaml"
     path.write_text(text)
     with pytest.raises(SystemExit, match=message) as error:
@@ -384,8 +375,9 @@ def test_a_bad_plan_file_is_refused_naming_the_file_the_key_and_what_is_allowed(
     assert str(path) in str(error.value)
 
 
-def test_a_study_checks_every_new_run_before_the_first_starts_and_names_the_one_that_cannot(tmp_path, monkeypatch):
-    study = _paper_study()
+def test_a_study_checks_every_new_run_before_the_first_starts_and_names_the_one_that_cannot(
+    study, tmp_path, monkeypatch
+):
     plan = tmp_path / "plan.yaml"
     # The second experiment's demonstrator scripts S3: it cannot solve S2-2, which is found before any run starts.
     plan.write_text(
@@ -422,8 +414,7 @@ def test_a_study_checks_every_new_run_before_the_first_starts_and_names_the_one_
     ]
 
 
-def test_each_paper_study_invocation_records_its_machine_and_each_run_where_it_ran(tmp_path, monkeypatch):
-    study = _paper_study()
+def test_each_paper_study_invocation_records_its_machine_and_each_run_where_it_ran(study, tmp_path, monkeypatch):
     out, work = tmp_path / "out", tmp_path / "work"
     out.mkdir()
     (out / "study.json").write_text(json.dumps({"runs": {}, "machine": {"cpu": "written by an old version"}}))

@@ -2,23 +2,13 @@
 
 from __future__ import annotations
 
-import importlib.util
-import sys
-from pathlib import Path
-
 import numpy as np
 import pytest
 
 
 @pytest.fixture(scope="module")
-def training_falls():
-    path = Path(__file__).resolve().parents[1] / "benchmarks" / "training_falls.py"
-    spec = importlib.util.spec_from_file_location("training_falls", path)
-    module = importlib.util.module_from_spec(spec)
-    sys.modules[spec.name] = module  # its dataclass looks its module up there
-    spec.loader.exec_module(module)
-    yield module
-    del sys.modules[spec.name]
+def training_falls(load_benchmark):
+    return load_benchmark("training_falls")
 
 
 def test_the_largest_fall_is_below_the_best_so_far(training_falls):
