@@ -25,7 +25,7 @@ import torch
 
 from inducenav.evaluation import evaluate
 from inducenav.evaluation.cli import parse_bool
-from inducenav.experiment import load_trainer
+from inducenav.experiment import TEST_SEED_OFFSET, load_trainer
 
 
 class Rows:
@@ -141,7 +141,12 @@ def main() -> None:
         )
     with tempfile.TemporaryDirectory() as tmp:
         metrics = evaluate(
-            trainer.policy, objs["scenario"], set_spawn, tmp, episodes=args.episodes, seed=trainer.seed + 1_000_003
+            trainer.policy,
+            objs["scenario"],
+            set_spawn,
+            tmp,
+            episodes=args.episodes,
+            seed=trainer.seed + TEST_SEED_OFFSET,
         )
     s, t = metrics["success_rate"], metrics["convergence_time"]
     print(

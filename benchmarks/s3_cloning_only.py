@@ -27,7 +27,7 @@ from hydra import compose, initialize_config_dir
 from torchrl.checkpoint import RunCheckpointer
 
 from inducenav.evaluation import evaluate
-from inducenav.experiment import build_trainer, seed_everything
+from inducenav.experiment import TEST_SEED_OFFSET, build_trainer, seed_everything
 from inducenav.models.actor import flatten_observation
 
 CONF = str(Path(__file__).resolve().parents[1] / "conf")
@@ -61,7 +61,7 @@ def clone_and_test(overrides: list[str], seed: int, updates: int, episodes: int,
             tmp,
             episodes=episodes,
             deterministic=cfg.protocol.deterministic_test,
-            seed=seed + 1_000_003,
+            seed=seed + TEST_SEED_OFFSET,
             gif=False,
             figures=False,
         )

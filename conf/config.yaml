@@ -20,10 +20,12 @@ resume: null                # a run folder to continue: resume=runs/s3_inducemen
 init_from: null             # start from another run's trained weights: a run folder (its last stage) or a checkpoint directory
 
 protocol:
+  stage1: true              # false: no stage 1; stage 2 starts from init_from (e.g. another run's stage1/checkpoints)
   stage1_spawn: random      # stage 1 trains on random spawns ([P]); the ideal experiment: set
   stage2: true              # stage 2: continue on the set spawn for budget.stage2_episodes
   test: true                # test: evaluate budget.test_episodes on the set spawn
   deterministic_test: false # the paper's inference samples actions
+  test_policy: last         # last: the policy at the end of training (the paper) | best: the one stage 2 kept at its best-scoring round (stage2/best/)
 
 hydra:
   run:

@@ -73,6 +73,9 @@ class ProtocolConfig:
     stage2: bool = MISSING
     test: bool = MISSING
     deterministic_test: bool = MISSING  # the paper's inference samples actions: false
+    # Defaults here, not MISSING: run folders saved before these keys existed still load and resume.
+    stage1: bool = True  # false: no stage 1; stage 2 starts from init_from's weights (fine-tune ablations)
+    test_policy: str = "last"  # last (the paper: the end of training) | best (stage 2's best-scoring round)
 
 
 @dataclasses.dataclass
@@ -92,6 +95,10 @@ class InduceNavConfig:
     imitation: ImitationConfig = field(default_factory=ImitationConfig)
     logger: LoggerConfig = field(default_factory=LoggerConfig)
     budget: BudgetConfig = MISSING
+
+
+#: What `protocol.test_policy` may name: the policy at the end of training, or stage 2's best round's.
+TEST_POLICIES = ("last", "best")
 
 
 def register_configs() -> None:
@@ -151,6 +158,19 @@ def validate(cfg, env, algo, model, curiosity, imitation, budget, protocol) -> N
             f"imitation.demonstrator={imitation.demonstrator!r} calls with the voice reminder, but "
             "env.inducement.enabled=false masks it; use imitation=off or a demonstrator that does not call "
             f"({sorted(k for k, d in DEMONSTRATORS.items() if not d.calls)})"
+        )
+    if not protocol.stage1 and not cfg.get("init_from"):
+        raise ConfigError(
+            "protocol.stage1=false skips stage 1, so stage 2 must start from trained weights: set "
+            "init_from=<run folder or checkpoint directory> (e.g. runs/x/stage1/checkpoints)"
+        )
+    if protocol.test_policy not in TEST_POLICIES:
+        raise ConfigError(f"protocol.test_policy={protocol.test_policy!r} is not allowed: one of {TEST_POLICIES}")
+    if protocol.test_policy == "best" and not (protocol.stage2 and budget.stage2_episodes > 0):
+        raise ConfigError(
+            "protocol.test_policy=best tests the policy of stage 2's best-scoring round, but this run has no "
+            f"stage 2 (protocol.stage2={protocol.stage2}, budget.stage2_episodes={budget.stage2_episodes}); "
+            "use protocol.test_policy=last"
         )
     if protocol.stage1_spawn not in SPAWN_VARIANTS:
         raise ConfigError(f"protocol.stage1_spawn={protocol.stage1_spawn!r} is not allowed: one of {SPAWN_VARIANTS}")

@@ -126,7 +126,7 @@ def build_trainer(cfg: DictConfig, loggers=()):
     return trainer, objs
 
 
-def _has_checkpoint(directory: Path) -> bool:
+def has_checkpoint(directory: Path) -> bool:
     return directory.is_dir() and any(p.name.startswith("checkpoint") for p in directory.iterdir())
 
 
@@ -155,7 +155,7 @@ def initial_checkpoints(path: str | Path) -> Path:
     stage1), or a checkpoint directory itself."""
     path = Path(path)
     for candidate in (path / "stage2" / "checkpoints", path / "stage1" / "checkpoints", path):
-        if _has_checkpoint(candidate):
+        if has_checkpoint(candidate):
             return candidate
     if (path / "manifest.json").exists():
         return path
@@ -165,7 +165,11 @@ def initial_checkpoints(path: str | Path) -> Path:
     )
 
 
+#: The test's episodes draw from seed `cfg.seed + TEST_SEED_OFFSET`: a stream no training stage uses.
+TEST_SEED_OFFSET = 1_000_003
 LOCK_FILE = ".lock"
+#: Under `stage2/`: the checkpoint of the round whose training episodes scored best (`best_score`).
+BEST_DIR = "best"
 
 
 def lock_run_dir(run_dir: Path) -> TextIO:
@@ -205,8 +209,9 @@ def run_experiment(cfg: DictConfig, run_dir: str | Path) -> float:
     trainer, objs = build_trainer(cfg)  # every check runs here, before anything is written
     # init_from: the first stage starts from another run's weights, normalisers, optimiser and counters
     # (checked only while that stage has not begun: a resumed run no longer needs its source).
+    first_stage = "stage1" if cfg.protocol.stage1 else "stage2"
     first_stage_begun = (
-        _has_checkpoint(run_dir / "stage1" / "checkpoints") or (run_dir / "stage1" / RESULT_FILE).exists()
+        has_checkpoint(run_dir / first_stage / "checkpoints") or (run_dir / first_stage / RESULT_FILE).exists()
     )
     init = initial_checkpoints(cfg.init_from) if cfg.get("init_from") and not first_stage_begun else None
     seed_everything(cfg.seed)
@@ -226,7 +231,9 @@ def _run_protocol(cfg: DictConfig, run_dir: Path, trainer, objs: dict, init: Pat
     trainer.loggers = make_loggers(cfg, run_dir)
     budget, protocol, env = objs["budget"], objs["protocol"], objs["env"]
     set_spawn = env.replace(spawn="set")
-    stages = [("stage1", env.replace(spawn=protocol.stage1_spawn), budget.stage1_frames, None)]
+    stages = []
+    if protocol.stage1:
+        stages.append(("stage1", env.replace(spawn=protocol.stage1_spawn), budget.stage1_frames, None))
     if protocol.stage2 and budget.stage2_episodes > 0:
         # Episodes end at the time limit or earlier: budget the frames of full-length episodes.
         frames = budget.stage2_episodes * set_spawn.max_steps
@@ -239,9 +246,11 @@ def _run_protocol(cfg: DictConfig, run_dir: Path, trainer, objs: dict, init: Pat
             if (stage_dir / RESULT_FILE).exists():  # finished: not redone
                 last_checkpoints = checkpoints
                 continue
-            if last_checkpoints is not None and not _has_checkpoint(checkpoints):
+            if last_checkpoints is not None and not has_checkpoint(checkpoints):
                 try:
-                    trainer.load(last_checkpoints)  # start from the end of the previous stage
+                    # Start from the end of the previous stage, with its random state when it is this run's
+                    # own (so a run restarted between its stages draws what it would have drawn).
+                    trainer.load(last_checkpoints, rng=last_checkpoints is not init)
                 except CheckpointError as error:
                     if last_checkpoints is not init:
                         raise
@@ -256,9 +265,11 @@ def _run_protocol(cfg: DictConfig, run_dir: Path, trainer, objs: dict, init: Pat
                 stage=stage,
                 checkpoint_dir=checkpoints,
                 checkpoint_interval=budget.checkpoint_interval,
-                resume=checkpoints if _has_checkpoint(checkpoints) else None,
+                resume=checkpoints if has_checkpoint(checkpoints) else None,
                 progress=progress,
                 max_episodes=episodes,
+                # Stage 2's best round's policy is kept beside its last (protocol.test_policy picks).
+                best_dir=stage_dir / BEST_DIR if stage == "stage2" else None,
             )
             _write_json(
                 stage_dir / RESULT_FILE,
@@ -269,8 +280,16 @@ def _run_protocol(cfg: DictConfig, run_dir: Path, trainer, objs: dict, init: Pat
             return float("nan")
         test_dir = run_dir / "test"
         if not (test_dir / "metrics.json").exists():
-            if last_checkpoints is not None:
-                trainer.load(last_checkpoints)
+            if protocol.test_policy == "best":
+                best = run_dir / "stage2" / BEST_DIR
+                if not has_checkpoint(best):
+                    raise ConfigError(
+                        f"protocol.test_policy=best: {str(best)!r} holds no checkpoint (a run folder from before "
+                        "stage 2 kept its best round); test it with protocol.test_policy=last"
+                    )
+                tested = trainer.load(best)
+            else:
+                tested = trainer.load(last_checkpoints) if last_checkpoints is not None else None
             from inducenav.evaluation import evaluate, format_summary
 
             metrics = evaluate(
@@ -280,9 +299,14 @@ def _run_protocol(cfg: DictConfig, run_dir: Path, trainer, objs: dict, init: Pat
                 test_dir,
                 episodes=budget.test_episodes,
                 deterministic=protocol.deterministic_test,
-                seed=cfg.seed + 1_000_003,
+                seed=cfg.seed + TEST_SEED_OFFSET,
             )
             print(format_summary(metrics))
+            # Which weights the numbers are of: the end of training, or stage 2's best round.
+            saved = json.loads((test_dir / "metrics.json").read_text())
+            checkpoint = None if tested is None else str(tested)
+            saved["tested_policy"] = {"policy": protocol.test_policy, "checkpoint": checkpoint}
+            _write_json(test_dir / "metrics.json", saved)
             for logger in trainer.loggers:
                 for key in ("success_rate", "convergence_time", "collisions_per_50_episodes", "voice_reminders_target"):
                     if isinstance(metrics.get(key), dict) and metrics[key].get("mean") is not None:
@@ -312,7 +336,7 @@ def load_trainer(path: str | Path):
     trainer, objs = build_trainer(cfg)
     if path == run_dir:
         for stage in ("stage2", "stage1"):
-            if _has_checkpoint(run_dir / stage / "checkpoints"):
+            if has_checkpoint(run_dir / stage / "checkpoints"):
                 trainer.load(run_dir / stage / "checkpoints")
                 break
         else:

@@ -133,6 +133,9 @@ def test_an_unknown_group_option_fails():
         ("algo.frames_per_batch=1000", ConfigError, "algo.frames_per_batch=1000"),
         ("budget.stage1_frames=0", ConfigError, "budget.stage1_frames=0"),
         ("protocol.stage1_spawn=sometimes", ConfigError, "protocol.stage1_spawn"),
+        ("protocol.stage1=false", ConfigError, r"protocol.stage1=false skips stage 1.*set init_from="),
+        ("protocol.test_policy=first", ConfigError, r"test_policy='first' is not allowed: one of \('last', 'best'\)"),
+        ("protocol.test_policy=best protocol.stage2=false", ConfigError, r"test_policy=best .*protocol.stage2=False"),
         ("model.critic.num_heads=3", ConfigError, "num_heads"),
         ("model.actor.voice_prior=1.0", ConfigError, "model.actor.voice_prior=1.0"),
         ("curiosity.gamma=1.5", ConfigError, "curiosity.gamma"),
@@ -142,7 +145,7 @@ def test_an_unknown_group_option_fails():
 )
 def test_semantic_checks_fail_before_anything_is_built(override, error, match):
     with pytest.raises(error, match=match):
-        to_objects(composed(override))
+        to_objects(composed(*override.split()))
 
 
 def test_scenario_path_loads_any_file(tmp_path):

@@ -61,6 +61,79 @@ def test_the_run_folder_is_complete(smoke_run):
     assert stage2["counters"]["episodes"] - stage1["counters"]["episodes"] >= 8
 
 
+def test_stage2_keeps_its_best_rounds_policy_beside_its_last(smoke_run):
+    from inducenav.experiment import BEST_DIR, has_checkpoint
+
+    run_dir, _ = smoke_run
+    assert has_checkpoint(run_dir / "stage2" / BEST_DIR)
+    stage2 = json.loads((run_dir / "stage2" / "result.json").read_text())
+    stage1 = json.loads((run_dir / "stage1" / "result.json").read_text())
+    best = stage2["metrics"]
+    assert 1 <= best["best/iteration"] <= stage2["counters"]["iterations"] - stage1["counters"]["iterations"]
+    assert 0.0 <= best["best/success_rate"] <= 1.0 and 0.0 < best["best/convergence_time"] <= 30.0
+    # The test measures the last policy unless told otherwise, and says so.
+    tested = json.loads((run_dir / "test" / "metrics.json").read_text())["tested_policy"]
+    assert tested["policy"] == "last" and "stage2/checkpoints/checkpoint-" in tested["checkpoint"]
+
+
+def test_best_score_ranks_success_first_then_convergence_time():
+    from inducenav.training.trainer import best_score
+
+    assert best_score({"loss/objective": 0.1}) is None  # no episode ended in the iteration
+    fast_fail = best_score({"episode/success_rate": 0.5, "episode/convergence_time": 9.0})
+    slow_win = best_score({"episode/success_rate": 0.75, "episode/convergence_time": 20.0})
+    fast_win = best_score({"episode/success_rate": 0.75, "episode/convergence_time": 12.0})
+    assert fast_fail < slow_win < fast_win
+
+
+def test_a_run_restarted_between_its_stages_trains_stage2_as_if_never_stopped(smoke_run, tmp_path):
+    # The process that ran stage 1 went straight on to stage 2; this one starts fresh from the
+    # stage-1 checkpoint (a run killed right after stage 1). Its random state comes from that
+    # checkpoint, so it collects the same episodes and ends with the same numbers, to the bit.
+    import shutil
+
+    run_dir, _ = smoke_run
+    restarted = tmp_path / "restarted"
+    restarted.mkdir()
+    for name in ("config.yaml", "meta.json", "stage1"):
+        copy = shutil.copytree if (run_dir / name).is_dir() else shutil.copy
+        copy(run_dir / name, restarted / name)
+    run_experiment(composed(f"resume={restarted}"), "/nonexistent/ignored")
+    first = json.loads((run_dir / "stage2" / "result.json").read_text())
+    second = json.loads((restarted / "stage2" / "result.json").read_text())
+    assert first["counters"] == second["counters"]
+    keys = [k for k in first["metrics"] if not k.startswith("time/")]
+    assert [second["metrics"][k] for k in keys] == [first["metrics"][k] for k in keys]
+
+
+def test_fine_tuning_alone_and_testing_the_best_round(smoke_run, tmp_path):
+    # protocol.stage1=false: stage 2 from another run's stage 1 (a fine-tune ablation sharing it),
+    # tested with the policy of stage 2's best-scoring round.
+    from inducenav.experiment import BEST_DIR
+
+    run_dir, _ = smoke_run
+    out = tmp_path / "fine_tuned"
+    value = run_experiment(
+        composed(
+            "+experiment=s3_inducement",
+            "seed=6",
+            "protocol.stage1=false",
+            f"init_from={run_dir / 'stage1' / 'checkpoints'}",
+            "protocol.test_policy=best",
+            "algo.target_kl=0.01",
+        ),
+        out,
+    )
+    assert not (out / "stage1").exists()
+    source = json.loads((run_dir / "stage1" / "result.json").read_text())["counters"]
+    stage2 = json.loads((out / "stage2" / "result.json").read_text())
+    assert stage2["counters"]["frames"] > source["frames"]  # continued from the source's counters
+    metrics = json.loads((out / "test" / "metrics.json").read_text())
+    assert value == metrics["success_rate"]["mean"]
+    assert metrics["tested_policy"]["policy"] == "best"
+    assert f"stage2/{BEST_DIR}/checkpoint-" in metrics["tested_policy"]["checkpoint"]
+
+
 def test_same_config_and_seed_give_the_same_test_metrics(smoke_run, tmp_path):
     run_dir, _ = smoke_run
     run_experiment(composed("+experiment=s3_inducement", "seed=5"), tmp_path / "again")
@@ -186,3 +259,24 @@ def test_init_from_starts_the_first_stage_from_another_runs_weights(smoke_run, t
     # The saved config names the source absolutely, so a resume from another directory finds it.
     saved = OmegaConf.load(tmp_path / "continued" / "config.yaml")
     assert saved.init_from == str(run_dir.resolve())
+
+
+def test_best_round_benchmark_tests_the_kept_policy_as_the_protocol_tests(smoke_run, load_benchmark, capsys, tmp_path):
+    from inducenav.experiment import TEST_SEED_OFFSET
+
+    best_round = load_benchmark("best_round")
+    run_dir, _ = smoke_run
+    best_round.main([str(run_dir)])
+    out = capsys.readouterr().out.splitlines()
+    kept = json.loads((run_dir / "test_best" / "metrics.json").read_text())
+    last = json.loads((run_dir / "test" / "metrics.json").read_text())
+    assert (kept["episodes"], kept["seed"], kept["deterministic"]) == (last["episodes"], 5 + TEST_SEED_OFFSET, False)
+    best = json.loads((run_dir / "stage2" / "result.json").read_text())["metrics"]
+    cells = [c.strip() for c in out[-1].strip("|").split("|")]
+    assert cells[:2] == [run_dir.name, f"{best['best/iteration']:.0f}"]
+    assert cells[4].startswith(f"{100 * last['success_rate']['mean']:.1f} [")
+    assert cells[7].startswith(f"{100 * kept['success_rate']['mean']:.1f} [")
+    (tmp_path / "old" / "stage2").mkdir(parents=True)  # a run from before stage 2 kept its best round
+    (tmp_path / "old" / "stage2" / "result.json").write_text("{}")
+    with pytest.raises(SystemExit, match=r"no test/metrics.json"):
+        best_round.main([str(tmp_path / "old")])

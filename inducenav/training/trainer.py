@@ -71,6 +71,15 @@ class EnvironmentState:
         self.env = env
 
 
+def best_score(metrics: dict[str, float]) -> tuple[float, float] | None:
+    """What `fit(best_dir=...)` ranks iterations by: the success rate of the episodes that ended in
+    it, ties broken by their mean convergence time (sooner is better; 30 s for a failed episode).
+    None when no episode ended. Training episodes, so the kept policy is tested on fresh ones."""
+    if "episode/success_rate" not in metrics:
+        return None
+    return float(metrics["episode/success_rate"]), -float(metrics["episode/convergence_time"])
+
+
 class TrainingDivergedError(RuntimeError):
     """A loss or a gradient became NaN or infinite; the run stops, its last checkpoint stays."""
 
@@ -264,12 +273,17 @@ class POCATrainer:
             **self.modules(), optimizer=self.optimizer, counters=self.counters, rng=GlobalRNGState(), **(extra or {})
         )
 
-    def load(self, path: str | Path) -> Path:
+    def load(self, path: str | Path, *, rng: bool = False) -> Path:
         """Restore networks, normalisers, optimiser and counters from a checkpoint (or the newest
-        in a checkpoint directory), e.g. to start stage 2 from the end of stage 1."""
+        in a checkpoint directory), e.g. to start stage 2 from the end of stage 1.
+
+        `rng=True` restores the global random state saved with them too: the next stage of the same
+        run then draws the same numbers whether or not the process was restarted between the stages.
+        Left as it is (the default) where the weights start something else (`init_from`, a test)."""
         resolved = resolve_checkpoint_path(path)
         checkpoint = self.checkpoint()
-        checkpoint.load(resolved, components=set(self.modules()) | {"optimizer", "counters"})
+        components = set(self.modules()) | {"optimizer", "counters"} | ({"rng"} if rng else set())
+        checkpoint.load(resolved, components=components)
         return resolved
 
     def schedules(self, total_frames: int) -> dict[str, Schedule]:
@@ -302,11 +316,14 @@ class POCATrainer:
         resume: str | Path | None = None,
         progress: bool = True,
         max_episodes: int | None = None,
+        best_dir: str | Path | None = None,
     ) -> dict[str, float]:
         """Train for `total_frames` env-steps (or until `max_episodes` episodes have ended).
 
         Checkpoints go to `checkpoint_dir` every `checkpoint_interval` iterations and at the end;
         `resume` (a checkpoint or that directory) continues a killed run where it stopped.
+        `best_dir` keeps one more checkpoint: the weights right after the iteration whose ended
+        episodes scored best (`best_score`); it only watches, training is the same with or without it.
         """
         algo = self.algo
         stage_state = {"frames": 0, "episodes": 0, "iterations": 0}
@@ -319,6 +336,11 @@ class POCATrainer:
             optional=("env_state",),  # checkpoints written before it existed resume with reseeded envs
         )
         runner.restore()
+        best = None
+        if best_dir is not None:
+            best = RunCheckpointer(
+                self.checkpoint({"stage_state": stage_state}), directory=best_dir, interval=1, keep_last=1
+            )
         episodes_done = max_episodes is not None and stage_state["episodes"] >= max_episodes
         if stage_state["frames"] >= total_frames or episodes_done:
             return {}
@@ -363,6 +385,10 @@ class POCATrainer:
                     counters["episodes"] += episodes
                     counters["iterations"] += 1
                 self.counters["agent_steps"] += int(batch.get(("agents", "alive")).sum())
+                score = best_score(metrics)
+                if best is not None and score is not None and score > tuple(stage_state.get("best_score") or ()):
+                    stage_state["best_score"], stage_state["best_iteration"] = list(score), stage_state["iterations"]
+                    best.save(stage_state["iterations"], force=True)
                 metrics.update(
                     {f"schedule/{k}": v for k, v in self.apply_schedules(schedules, stage_state["frames"]).items()}
                 )
@@ -381,6 +407,10 @@ class POCATrainer:
             bar.close()
             collector.shutdown()
         runner.save(stage_state["iterations"], force=True)
+        if best is not None and stage_state.get("best_score") is not None:
+            metrics["best/iteration"] = float(stage_state["best_iteration"])
+            metrics["best/success_rate"] = stage_state["best_score"][0]
+            metrics["best/convergence_time"] = -stage_state["best_score"][1]
         return metrics
 
     def prepare_batch(self, batch: TensorDictBase) -> None:

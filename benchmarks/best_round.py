@@ -1,0 +1,98 @@
+"""Stage 2's last policy against the one it kept at its best round, on the same test.
+
+    python benchmarks/best_round.py RUN [RUN ...]
+
+The protocol tests the policy at the end of stage 2, so a run whose training success fell late
+and stayed down tests below what it had learned (`benchmarks/training_falls.py`). Stage 2 also
+keeps the checkpoint of its best-scoring round (`stage2/best/`: the highest training success, ties
+broken by the shortest convergence time). For each run folder this prints the best round (its
+iteration in stage 2 and its training success and convergence time) and the test of both
+policies: the last from `test/metrics.json` (the protocol's), the best from `test_best/metrics.json`,
+evaluated here when missing with the protocol's own test (the run's `budget.test_episodes`,
+sampled or deterministic as its `protocol.deterministic_test`, the same seed). The best round is
+chosen on training episodes; its test is on fresh ones, so its numbers are not inflated by the
+choice, but a run tested that way is not the paper's protocol.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+from collections.abc import Sequence
+from pathlib import Path
+
+from inducenav.experiment import BEST_DIR, TEST_SEED_OFFSET, has_checkpoint, load_policy, load_run_config
+
+BEST_TEST = "test_best"
+
+
+def best_test(run: Path) -> dict:
+    """The best round's test metrics of `run`, evaluated (and saved under `test_best/`) if missing."""
+    path = run / BEST_TEST / "metrics.json"
+    if not path.exists():
+        from inducenav.evaluation import evaluate
+
+        cfg = load_run_config(run)
+        policy, scenario, env_config, _ = load_policy(run / "stage2" / BEST_DIR)
+        evaluate(
+            policy,
+            scenario,
+            env_config,
+            run / BEST_TEST,
+            episodes=cfg.budget.test_episodes,
+            deterministic=cfg.protocol.deterministic_test,
+            seed=cfg.seed + TEST_SEED_OFFSET,
+        )
+    return json.loads(path.read_text())
+
+
+def _cell(metrics: dict, key: str, scale: float = 1.0, digits: int = 2) -> str:
+    m = metrics[key]
+    if m.get("mean") is None:
+        return "n/a"
+    return f"{scale * m['mean']:.{digits}f} [{scale * m['ci_low']:.{digits}f}, {scale * m['ci_high']:.{digits}f}]"
+
+
+def row(run: Path) -> str:
+    """One markdown row: the best round, then the last and the best policy's test."""
+    best = json.loads((run / "stage2" / "result.json").read_text())["metrics"]
+    last, kept = json.loads((run / "test" / "metrics.json").read_text()), best_test(run)
+    cells = [
+        run.name,
+        f"{best['best/iteration']:.0f}",
+        f"{100 * best['best/success_rate']:.0f}%",
+        f"{best['best/convergence_time']:.2f}",
+    ]
+    for m in (last, kept):
+        cells += [
+            _cell(m, "success_rate", 100.0, 1),
+            _cell(m, "convergence_time"),
+            _cell(m, "collisions_per_50_episodes"),
+        ]
+    return "| " + " | ".join(cells) + " |"
+
+
+HEADER = (
+    "| run | best round (stage-2 iteration) | its training success | its training convergence (s) "
+    "| last: success (%) | last: convergence (s) | last: collisions / 50 "
+    "| best: success (%) | best: convergence (s) | best: collisions / 50 |\n"
+    "|---|---:|---:|---:|---|---|---|---|---|---|"
+)
+
+
+def main(argv: Sequence[str] | None = None) -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("runs", nargs="+", type=Path, help="run folders with stage2/best/ and test/")
+    args = parser.parse_args(argv)
+    for run in args.runs:
+        missing = [p for p in ("stage2/result.json", "test/metrics.json") if not (run / p).exists()]
+        if missing or not has_checkpoint(run / "stage2" / BEST_DIR):
+            what = ", ".join(missing) or f"a checkpoint in stage2/{BEST_DIR}/ (stage 2 ran before it kept its best)"
+            raise SystemExit(f"{run}: not a finished run with a kept best round: no {what}")
+    print(HEADER)
+    for run in args.runs:
+        print(row(run), flush=True)
+
+
+if __name__ == "__main__":
+    main()
