@@ -86,24 +86,30 @@ def test_best_score_ranks_success_first_then_convergence_time():
     assert fast_fail < slow_win < fast_win
 
 
-def test_a_run_restarted_between_its_stages_trains_stage2_as_if_never_stopped(smoke_run, tmp_path):
-    # The process that ran stage 1 went straight on to stage 2; this one starts fresh from the
-    # stage-1 checkpoint (a run killed right after stage 1). Its random state comes from that
-    # checkpoint, so it collects the same episodes and ends with the same numbers, to the bit.
-    import shutil
-
+def test_a_run_restarted_between_its_stages_trains_stage2_as_if_never_stopped(
+    smoke_run, load_benchmark, tmp_path, capsys
+):
+    # The process that ran stage 1 went straight on to stage 2; benchmarks/repeat_stage2.py starts a
+    # fresh one from the stage-1 checkpoint (as a run killed right after stage 1 resumes). Its random
+    # state comes from that checkpoint, so it collects the same episodes and ends with the same numbers.
+    repeat = load_benchmark("repeat_stage2")
     run_dir, _ = smoke_run
-    restarted = tmp_path / "restarted"
-    restarted.mkdir()
-    for name in ("config.yaml", "meta.json", "stage1"):
-        copy = shutil.copytree if (run_dir / name).is_dir() else shutil.copy
-        copy(run_dir / name, restarted / name)
-    run_experiment(composed(f"resume={restarted}"), "/nonexistent/ignored")
+    new = tmp_path / "repeated"
+    repeat.main([str(run_dir), str(new)])
+    assert capsys.readouterr().out.strip().endswith(f"stage 2 and test identical to {run_dir}")
+    report = json.loads((new / "repeat.json").read_text())
+    assert report["identical"] and report["stage2_series"] > 20 and report["repeat"]["git_commit"]
     first = json.loads((run_dir / "stage2" / "result.json").read_text())
-    second = json.loads((restarted / "stage2" / "result.json").read_text())
+    second = json.loads((new / "stage2" / "result.json").read_text())
     assert first["counters"] == second["counters"]
-    keys = [k for k in first["metrics"] if not k.startswith("time/")]
-    assert [second["metrics"][k] for k in keys] == [first["metrics"][k] for k in keys]
+    # A series that parts is named with its first differing line.
+    log = next(new.glob("logs/csv/*/scalars/stage2/loss/kl_approx.csv"))
+    lines = log.read_text().splitlines()
+    lines[1] = lines[1].split(",")[0] + ",0.5"
+    log.write_text("\n".join(lines) + "\n")
+    assert repeat.compare(run_dir, new)["stage2_series_differing"] == {"loss/kl_approx.csv": 2}
+    with pytest.raises(SystemExit, match="already exists"):
+        repeat.main([str(run_dir), str(new)])
 
 
 def test_fine_tuning_alone_and_testing_the_best_round(smoke_run, tmp_path):

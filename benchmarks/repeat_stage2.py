@@ -1,0 +1,97 @@
+"""Train a finished run's stage 2 again from its stage-1 checkpoint, and check it comes out the same.
+
+    python benchmarks/repeat_stage2.py SOURCE_RUN NEW_RUN
+
+Copies the source run's `config.yaml`, `meta.json`, `stage1/` and stage-1 training log into
+`NEW_RUN` (which must not exist), resumes it there (stage 2 and the test, with the source's config;
+stage 2 starts from stage 1's last checkpoint and its random state, as the source's did), and then
+compares: every stage-2 training-log series and the test's numbers, value for value. Writes
+`NEW_RUN/repeat.json` (the source, this checkout's commit, the machine, what matched) and prints the
+comparison. A repeat on the same kind of machine and precision should match to the bit; one that
+does not says where it parted. The new run keeps what stage 2 now keeps besides (`stage2/best/`,
+see `benchmarks/best_round.py`), so repeating an older run adds its best round without changing it.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import shutil
+from collections.abc import Sequence
+from pathlib import Path
+
+#: Test numbers that depend on the policy and the episodes, not on the clock or the output folder.
+TIMING = ("rollout_time_s", "wall_time_s", "files", "tested_policy")
+
+
+def copy_stage1(source: Path, new: Path) -> None:
+    """What the new run needs to begin at stage 2: the config, the metadata, stage 1 and its log."""
+    new.mkdir(parents=True)
+    for name in ("config.yaml", "meta.json"):
+        shutil.copy(source / name, new / name)
+    shutil.copytree(source / "stage1", new / "stage1")
+    for log in source.glob("logs/csv/*/scalars/stage1"):
+        shutil.copytree(log, new / log.relative_to(source))
+
+
+def stage2_logs(run: Path) -> dict[str, list[str]]:
+    """Each stage-2 CSV series of a run (name -> lines), timing series left out."""
+    series = {}
+    for path in sorted(run.glob("logs/csv/*/scalars/stage2/**/*.csv")):
+        name = str(path.relative_to(run)).split("/scalars/stage2/", 1)[1]
+        if not name.startswith("time/"):
+            series[name] = path.read_text().splitlines()
+    return series
+
+
+def compare(source: Path, new: Path) -> dict[str, object]:
+    """Which stage-2 series and test numbers of `new` differ from `source`'s (first differing line)."""
+    old_logs, new_logs = stage2_logs(source), stage2_logs(new)
+    parted = {}
+    for name in sorted(set(old_logs) | set(new_logs)):
+        a, b = old_logs.get(name, []), new_logs.get(name, [])
+        if a != b:
+            differing = [i for i, (x, y) in enumerate(zip(a, b, strict=False)) if x != y]
+            parted[name] = (differing[0] if differing else min(len(a), len(b))) + 1
+    old_test = json.loads((source / "test" / "metrics.json").read_text())
+    new_test = json.loads((new / "test" / "metrics.json").read_text())
+    test_differs = sorted(
+        k for k in set(old_test) | set(new_test) if k not in TIMING and old_test.get(k) != new_test.get(k)
+    )
+    return {
+        "stage2_series": len(old_logs),
+        "stage2_series_differing": parted,  # series -> first differing line (1-based)
+        "test_keys_differing": test_differs,
+        "identical": not parted and not test_differs,
+    }
+
+
+def main(argv: Sequence[str] | None = None) -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("source", type=Path, help="a finished run folder with stage1/ checkpoints and test/")
+    parser.add_argument("new", type=Path, help="the new run folder (must not exist)")
+    args = parser.parse_args(argv)
+    from inducenav.experiment import has_checkpoint, run_experiment, run_metadata
+
+    needed = ["config.yaml", "meta.json", "test/metrics.json"]
+    missing = [p for p in needed if not (args.source / p).exists()]
+    if not has_checkpoint(args.source / "stage1" / "checkpoints"):
+        missing.append("stage1/checkpoints")
+    if missing:
+        raise SystemExit(f"{args.source}: not a finished run with its stage-1 checkpoint: no {', '.join(missing)}")
+    if args.new.exists():
+        raise SystemExit(f"{args.new}: already exists; name a new folder")
+    copy_stage1(args.source, args.new)
+    from omegaconf import OmegaConf
+
+    run_experiment(OmegaConf.create({"resume": str(args.new), "progress": False}), args.new)
+    result = {"source": str(args.source), "repeat": run_metadata()} | compare(args.source, args.new)
+    (args.new / "repeat.json").write_text(json.dumps(result, indent=2))
+    verdict = "identical" if result["identical"] else "DIFFERENT"
+    print(f"{args.new}: stage 2 and test {verdict} to {args.source}")
+    if not result["identical"]:
+        print(json.dumps({k: result[k] for k in ("stage2_series_differing", "test_keys_differing")}, indent=2))
+
+
+if __name__ == "__main__":
+    main()
