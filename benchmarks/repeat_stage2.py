@@ -9,7 +9,7 @@ compares: every stage-2 training-log series and the test's numbers, value for va
 `NEW_RUN/repeat.json` (the source, this checkout's commit, the machine, what matched) and prints the
 comparison. A repeat on the same kind of machine and precision should match to the bit; one that
 does not says where it parted. The new run keeps what stage 2 now keeps besides (`stage2/best/`,
-see `benchmarks/best_round.py`), so repeating an older run adds its best round without changing it.
+see `benchmarks/best_policy.py`), so repeating an older run adds its validated policy without changing it.
 """
 
 from __future__ import annotations
@@ -45,11 +45,13 @@ def stage2_logs(run: Path) -> dict[str, list[str]]:
 
 
 def compare(source: Path, new: Path) -> dict[str, object]:
-    """Which stage-2 series and test numbers of `new` differ from `source`'s (first differing line)."""
+    """Which of `source`'s stage-2 series and test numbers `new` does not repeat (first differing line),
+    and which series `new` logs besides."""
     old_logs, new_logs = stage2_logs(source), stage2_logs(new)
     parted = {}
-    for name in sorted(set(old_logs) | set(new_logs)):
-        a, b = old_logs.get(name, []), new_logs.get(name, [])
+    # A series the source never logged (the validation of an older run repeated) is an addition, not a difference.
+    for name in sorted(old_logs):
+        a, b = old_logs[name], new_logs.get(name, [])
         if a != b:
             differing = [i for i, (x, y) in enumerate(zip(a, b, strict=False)) if x != y]
             parted[name] = (differing[0] if differing else min(len(a), len(b))) + 1
@@ -61,6 +63,7 @@ def compare(source: Path, new: Path) -> dict[str, object]:
     return {
         "stage2_series": len(old_logs),
         "stage2_series_differing": parted,  # series -> first differing line (1-based)
+        "stage2_series_added": sorted(set(new_logs) - set(old_logs)),
         "test_keys_differing": test_differs,
         "identical": not parted and not test_differs,
     }

@@ -65,6 +65,9 @@ class BudgetConfig:
     stage2_episodes: int = MISSING  # episodes of stage 2 (set spawns)
     test_episodes: int = MISSING  # evaluation episodes on the set spawn
     checkpoint_interval: int = MISSING  # iterations between checkpoints
+    # Defaults here, not MISSING: run folders saved before these keys existed still load and resume.
+    validation_episodes: int = 100  # held-out episodes that choose the policy stage 2 keeps in stage2/best/ (0: none)
+    validation_interval: int = 10  # iterations between those validations (and one at the end)
 
 
 @dataclasses.dataclass
@@ -75,7 +78,7 @@ class ProtocolConfig:
     deterministic_test: bool = MISSING  # the paper's inference samples actions: false
     # Defaults here, not MISSING: run folders saved before these keys existed still load and resume.
     stage1: bool = True  # false: no stage 1; stage 2 starts from init_from's weights (fine-tune ablations)
-    test_policy: str = "last"  # last (the paper: the end of training) | best (stage 2's best-scoring round)
+    test_policy: str = "last"  # last (the paper: the end of training) | best (the one stage 2's validation kept)
 
 
 @dataclasses.dataclass
@@ -97,7 +100,7 @@ class InduceNavConfig:
     budget: BudgetConfig = MISSING
 
 
-#: What `protocol.test_policy` may name: the policy at the end of training, or stage 2's best round's.
+#: What `protocol.test_policy` may name: the policy at the end of training, or the one stage 2's validation kept.
 TEST_POLICIES = ("last", "best")
 
 
@@ -166,11 +169,18 @@ def validate(cfg, env, algo, model, curiosity, imitation, budget, protocol) -> N
         )
     if protocol.test_policy not in TEST_POLICIES:
         raise ConfigError(f"protocol.test_policy={protocol.test_policy!r} is not allowed: one of {TEST_POLICIES}")
-    if protocol.test_policy == "best" and not (protocol.stage2 and budget.stage2_episodes > 0):
+    if budget.validation_episodes < 0 or budget.validation_interval < 1:
         raise ConfigError(
-            "protocol.test_policy=best tests the policy of stage 2's best-scoring round, but this run has no "
-            f"stage 2 (protocol.stage2={protocol.stage2}, budget.stage2_episodes={budget.stage2_episodes}); "
-            "use protocol.test_policy=last"
+            f"budget.validation_episodes={budget.validation_episodes!r} must be >= 0 (0: no validation) and "
+            f"budget.validation_interval={budget.validation_interval!r} >= 1"
+        )
+    if protocol.test_policy == "best" and not (
+        protocol.stage2 and budget.stage2_episodes > 0 and budget.validation_episodes > 0
+    ):
+        raise ConfigError(
+            "protocol.test_policy=best tests the policy stage 2's validation kept, but this run keeps none "
+            f"(protocol.stage2={protocol.stage2}, budget.stage2_episodes={budget.stage2_episodes}, "
+            f"budget.validation_episodes={budget.validation_episodes}); use protocol.test_policy=last"
         )
     if protocol.stage1_spawn not in SPAWN_VARIANTS:
         raise ConfigError(f"protocol.stage1_spawn={protocol.stage1_spawn!r} is not allowed: one of {SPAWN_VARIANTS}")

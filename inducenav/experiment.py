@@ -167,8 +167,10 @@ def initial_checkpoints(path: str | Path) -> Path:
 
 #: The test's episodes draw from seed `cfg.seed + TEST_SEED_OFFSET`: a stream no training stage uses.
 TEST_SEED_OFFSET = 1_000_003
+#: Stage 2's validation episodes draw from `cfg.seed + VALIDATION_SEED_OFFSET`: neither training's nor the test's.
+VALIDATION_SEED_OFFSET = 2_000_003
 LOCK_FILE = ".lock"
-#: Under `stage2/`: the checkpoint of the round whose training episodes scored best (`best_score`).
+#: Under `stage2/`: the checkpoint that scored best on the validation episodes (`Validation`).
 BEST_DIR = "best"
 
 
@@ -238,6 +240,16 @@ def _run_protocol(cfg: DictConfig, run_dir: Path, trainer, objs: dict, init: Pat
         # Episodes end at the time limit or earlier: budget the frames of full-length episodes.
         frames = budget.stage2_episodes * set_spawn.max_steps
         stages.append(("stage2", set_spawn, frames, budget.stage2_episodes))
+    validation = None
+    if budget.validation_episodes > 0:
+        from inducenav.training.trainer import Validation
+
+        validation = Validation(
+            episodes=budget.validation_episodes,
+            interval=budget.validation_interval,
+            seed=cfg.seed + VALIDATION_SEED_OFFSET,
+            deterministic=protocol.deterministic_test,
+        )
     last_checkpoints = init
     try:
         for stage, stage_env, frames, episodes in stages:
@@ -268,8 +280,9 @@ def _run_protocol(cfg: DictConfig, run_dir: Path, trainer, objs: dict, init: Pat
                 resume=checkpoints if has_checkpoint(checkpoints) else None,
                 progress=progress,
                 max_episodes=episodes,
-                # Stage 2's best round's policy is kept beside its last (protocol.test_policy picks).
+                # Stage 2 keeps its best policy on held-out episodes beside its last (protocol.test_policy picks).
                 best_dir=stage_dir / BEST_DIR if stage == "stage2" else None,
+                validation=validation,
             )
             _write_json(
                 stage_dir / RESULT_FILE,
@@ -285,7 +298,7 @@ def _run_protocol(cfg: DictConfig, run_dir: Path, trainer, objs: dict, init: Pat
                 if not has_checkpoint(best):
                     raise ConfigError(
                         f"protocol.test_policy=best: {str(best)!r} holds no checkpoint (a run folder from before "
-                        "stage 2 kept its best round); test it with protocol.test_policy=last"
+                        "stage 2 kept its best policy); test it with protocol.test_policy=last"
                     )
                 tested = trainer.load(best)
             else:
@@ -302,7 +315,7 @@ def _run_protocol(cfg: DictConfig, run_dir: Path, trainer, objs: dict, init: Pat
                 seed=cfg.seed + TEST_SEED_OFFSET,
             )
             print(format_summary(metrics))
-            # Which weights the numbers are of: the end of training, or stage 2's best round.
+            # Which weights the numbers are of: the end of training, or the ones stage 2's validation kept.
             saved = json.loads((test_dir / "metrics.json").read_text())
             checkpoint = None if tested is None else str(tested)
             saved["tested_policy"] = {"policy": protocol.test_policy, "checkpoint": checkpoint}

@@ -136,6 +136,8 @@ def test_an_unknown_group_option_fails():
         ("protocol.stage1=false", ConfigError, r"protocol.stage1=false skips stage 1.*set init_from="),
         ("protocol.test_policy=first", ConfigError, r"test_policy='first' is not allowed: one of \('last', 'best'\)"),
         ("protocol.test_policy=best protocol.stage2=false", ConfigError, r"test_policy=best .*protocol.stage2=False"),
+        ("protocol.test_policy=best budget.validation_episodes=0", ConfigError, r"validation_episodes=0\); use"),
+        ("budget.validation_interval=0", ConfigError, "budget.validation_interval=0"),
         ("model.critic.num_heads=3", ConfigError, "num_heads"),
         ("model.actor.voice_prior=1.0", ConfigError, "model.actor.voice_prior=1.0"),
         ("curiosity.gamma=1.5", ConfigError, "curiosity.gamma"),

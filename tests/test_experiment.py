@@ -1,6 +1,7 @@
 """The protocol end to end on the smoke budget: run folder, reproducibility, resume."""
 
 import json
+import shutil
 import subprocess
 import sys
 from pathlib import Path
@@ -61,7 +62,7 @@ def test_the_run_folder_is_complete(smoke_run):
     assert stage2["counters"]["episodes"] - stage1["counters"]["episodes"] >= 8
 
 
-def test_stage2_keeps_its_best_rounds_policy_beside_its_last(smoke_run):
+def test_stage2_keeps_its_best_validated_policy_beside_its_last(smoke_run):
     from inducenav.experiment import BEST_DIR, has_checkpoint
 
     run_dir, _ = smoke_run
@@ -71,19 +72,42 @@ def test_stage2_keeps_its_best_rounds_policy_beside_its_last(smoke_run):
     best = stage2["metrics"]
     assert 1 <= best["best/iteration"] <= stage2["counters"]["iterations"] - stage1["counters"]["iterations"]
     assert 0.0 <= best["best/success_rate"] <= 1.0 and 0.0 < best["best/convergence_time"] <= 30.0
+    # Validated every iteration (budget=smoke) and logged: the kept one is the best of them.
+    logged = next(run_dir.glob("logs/csv/*/scalars/stage2/validation/success_rate.csv")).read_text().splitlines()
+    assert len(logged) == stage2["counters"]["iterations"] - stage1["counters"]["iterations"]
+    assert best["best/success_rate"] == max(float(line.split(",")[1]) for line in logged)
     # The test measures the last policy unless told otherwise, and says so.
     tested = json.loads((run_dir / "test" / "metrics.json").read_text())["tested_policy"]
     assert tested["policy"] == "last" and "stage2/checkpoints/checkpoint-" in tested["checkpoint"]
 
 
-def test_best_score_ranks_success_first_then_convergence_time():
-    from inducenav.training.trainer import best_score
+def test_validation_ranks_success_first_then_convergence_time():
+    from inducenav.training.trainer import Validation, validation_score
 
-    assert best_score({"loss/objective": 0.1}) is None  # no episode ended in the iteration
-    fast_fail = best_score({"episode/success_rate": 0.5, "episode/convergence_time": 9.0})
-    slow_win = best_score({"episode/success_rate": 0.75, "episode/convergence_time": 20.0})
-    fast_win = best_score({"episode/success_rate": 0.75, "episode/convergence_time": 12.0})
-    assert fast_fail < slow_win < fast_win
+    def episodes(*outcomes):
+        return [{"success": ok, "convergence_time": t} for ok, t in outcomes]
+
+    fast_fail = validation_score(episodes((True, 9.0), (False, 30.0)))
+    slow_win = validation_score(episodes((True, 20.0), (True, 22.0)))
+    fast_win = validation_score(episodes((True, 12.0), (True, 12.0)))
+    assert fast_fail == (0.5, -19.5) and fast_fail < slow_win < fast_win
+    with pytest.raises(ValueError, match="episodes >= 1 and interval >= 1"):
+        Validation(episodes=0, interval=10, seed=0)
+
+
+def test_validation_only_watches_training(smoke_run, tmp_path):
+    # The same run without validation trains to the same numbers: validating leaves training's
+    # random state and data alone. It keeps no best policy then.
+    run_dir, _ = smoke_run
+    plain = tmp_path / "plain"
+    run_experiment(composed("+experiment=s3_inducement", "seed=5", "budget.validation_episodes=0"), plain)
+    watched = json.loads((run_dir / "stage2" / "result.json").read_text())
+    unwatched = json.loads((plain / "stage2" / "result.json").read_text())
+    assert watched["counters"] == unwatched["counters"]
+    keys = [k for k in unwatched["metrics"] if not k.startswith("time/")]
+    assert keys and [watched["metrics"][k] for k in keys] == [unwatched["metrics"][k] for k in keys]
+    assert not any(k.startswith(("best/", "validation/")) for k in unwatched["metrics"])
+    assert not (plain / "stage2" / "best").exists()
 
 
 def test_a_run_restarted_between_its_stages_trains_stage2_as_if_never_stopped(
@@ -108,13 +132,21 @@ def test_a_run_restarted_between_its_stages_trains_stage2_as_if_never_stopped(
     lines[1] = lines[1].split(",")[0] + ",0.5"
     log.write_text("\n".join(lines) + "\n")
     assert repeat.compare(run_dir, new)["stage2_series_differing"] == {"loss/kl_approx.csv": 2}
+    # One the source did not log is an addition (an older run repeated gains its validation).
+    older = tmp_path / "older"  # what compare reads of a source: its log and its test
+    shutil.copytree(run_dir / "logs", older / "logs")
+    shutil.copytree(run_dir / "test", older / "test")
+    next(older.glob("logs/csv/*/scalars/stage2/validation/success_rate.csv")).unlink()
+    added = repeat.compare(older, new)
+    assert added["stage2_series_added"] == ["validation/success_rate.csv"]
+    assert added["stage2_series_differing"] == {"loss/kl_approx.csv": 2}
     with pytest.raises(SystemExit, match="already exists"):
         repeat.main([str(run_dir), str(new)])
 
 
-def test_fine_tuning_alone_and_testing_the_best_round(smoke_run, tmp_path):
+def test_fine_tuning_alone_and_testing_the_kept_policy(smoke_run, tmp_path):
     # protocol.stage1=false: stage 2 from another run's stage 1 (a fine-tune ablation sharing it),
-    # tested with the policy of stage 2's best-scoring round.
+    # tested with the policy stage 2's validation kept.
     from inducenav.experiment import BEST_DIR
 
     run_dir, _ = smoke_run
@@ -267,12 +299,12 @@ def test_init_from_starts_the_first_stage_from_another_runs_weights(smoke_run, t
     assert saved.init_from == str(run_dir.resolve())
 
 
-def test_best_round_benchmark_tests_the_kept_policy_as_the_protocol_tests(smoke_run, load_benchmark, capsys, tmp_path):
+def test_best_policy_benchmark_tests_the_kept_policy_as_the_protocol_tests(smoke_run, load_benchmark, capsys, tmp_path):
     from inducenav.experiment import TEST_SEED_OFFSET
 
-    best_round = load_benchmark("best_round")
+    best_policy = load_benchmark("best_policy")
     run_dir, _ = smoke_run
-    best_round.main([str(run_dir)])
+    best_policy.main([str(run_dir)])
     out = capsys.readouterr().out.splitlines()
     kept = json.loads((run_dir / "test_best" / "metrics.json").read_text())
     last = json.loads((run_dir / "test" / "metrics.json").read_text())
@@ -282,7 +314,7 @@ def test_best_round_benchmark_tests_the_kept_policy_as_the_protocol_tests(smoke_
     assert cells[:2] == [run_dir.name, f"{best['best/iteration']:.0f}"]
     assert cells[4].startswith(f"{100 * last['success_rate']['mean']:.1f} [")
     assert cells[7].startswith(f"{100 * kept['success_rate']['mean']:.1f} [")
-    (tmp_path / "old" / "stage2").mkdir(parents=True)  # a run from before stage 2 kept its best round
+    (tmp_path / "old" / "stage2").mkdir(parents=True)  # a run from before stage 2 kept its best policy
     (tmp_path / "old" / "stage2" / "result.json").write_text("{}")
     with pytest.raises(SystemExit, match=r"no test/metrics.json"):
-        best_round.main([str(tmp_path / "old")])
+        best_policy.main([str(tmp_path / "old")])

@@ -8,3 +8,5 @@ budget:
   stage2_episodes: 3000
   test_episodes: 1000
   checkpoint_interval: 20
+  validation_episodes: 100
+  validation_interval: 20

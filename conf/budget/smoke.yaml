@@ -6,6 +6,8 @@ budget:
   stage2_episodes: 8
   test_episodes: 16
   checkpoint_interval: 1
+  validation_episodes: 4
+  validation_interval: 1
 algo:
   frames_per_batch: 256
   minibatch_size: 64

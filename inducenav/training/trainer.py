@@ -12,6 +12,7 @@ Counters are env-steps ("frames"); `agent_steps` counts live agent decisions as 
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import time
 from collections.abc import Sequence
@@ -71,13 +72,31 @@ class EnvironmentState:
         self.env = env
 
 
-def best_score(metrics: dict[str, float]) -> tuple[float, float] | None:
-    """What `fit(best_dir=...)` ranks iterations by: the success rate of the episodes that ended in
-    it, ties broken by their mean convergence time (sooner is better; 30 s for a failed episode).
-    None when no episode ended. Training episodes, so the kept policy is tested on fresh ones."""
-    if "episode/success_rate" not in metrics:
-        return None
-    return float(metrics["episode/success_rate"]), -float(metrics["episode/convergence_time"])
+@dataclasses.dataclass(frozen=True)
+class Validation:
+    """How `fit` chooses the policy it keeps besides the last one (`best_dir`).
+
+    Every `interval` iterations, and at the stage's last, the current policy plays `episodes`
+    episodes of the stage's environment drawn from `seed`: the same episodes every time, none of
+    them training episodes, and the random state of training is left as it was (so training is the
+    same with or without it). The weights that score best (`validation_score`) are kept.
+    """
+
+    episodes: int
+    interval: int
+    seed: int
+    deterministic: bool = False
+
+    def __post_init__(self) -> None:
+        if self.episodes < 1 or self.interval < 1:
+            raise ValueError(f"validation needs episodes >= 1 and interval >= 1, got {self.episodes}, {self.interval}")
+
+
+def validation_score(records: Sequence[dict[str, Any]]) -> tuple[float, float]:
+    """Episodes' success rate, ties broken by their mean convergence time (sooner is better; a
+    failed episode counts its full length), as one comparable tuple."""
+    success = float(np.mean([r["success"] for r in records]))
+    return success, -float(np.mean([r["convergence_time"] for r in records]))
 
 
 class TrainingDivergedError(RuntimeError):
@@ -317,13 +336,14 @@ class POCATrainer:
         progress: bool = True,
         max_episodes: int | None = None,
         best_dir: str | Path | None = None,
+        validation: Validation | None = None,
     ) -> dict[str, float]:
         """Train for `total_frames` env-steps (or until `max_episodes` episodes have ended).
 
         Checkpoints go to `checkpoint_dir` every `checkpoint_interval` iterations and at the end;
         `resume` (a checkpoint or that directory) continues a killed run where it stopped.
-        `best_dir` keeps one more checkpoint: the weights right after the iteration whose ended
-        episodes scored best (`best_score`); it only watches, training is the same with or without it.
+        With `best_dir` and `validation`, one more checkpoint is kept there: the weights that scored
+        best on the validation episodes (`Validation`), logged as `validation/*`.
         """
         algo = self.algo
         stage_state = {"frames": 0, "episodes": 0, "iterations": 0}
@@ -337,7 +357,7 @@ class POCATrainer:
         )
         runner.restore()
         best = None
-        if best_dir is not None:
+        if best_dir is not None and validation is not None:
             best = RunCheckpointer(
                 self.checkpoint({"stage_state": stage_state}), directory=best_dir, interval=1, keep_last=1
             )
@@ -385,10 +405,11 @@ class POCATrainer:
                     counters["episodes"] += episodes
                     counters["iterations"] += 1
                 self.counters["agent_steps"] += int(batch.get(("agents", "alive")).sum())
-                score = best_score(metrics)
-                if best is not None and score is not None and score > tuple(stage_state.get("best_score") or ()):
-                    stage_state["best_score"], stage_state["best_iteration"] = list(score), stage_state["iterations"]
-                    best.save(stage_state["iterations"], force=True)
+                last = stage_state["frames"] >= total_frames or (
+                    max_episodes is not None and stage_state["episodes"] >= max_episodes
+                )
+                if best is not None and (last or stage_state["iterations"] % validation.interval == 0):
+                    metrics.update(self._validate(best, validation, stage_state, env_config))
                 metrics.update(
                     {f"schedule/{k}": v for k, v in self.apply_schedules(schedules, stage_state["frames"]).items()}
                 )
@@ -399,9 +420,7 @@ class POCATrainer:
                 bar.set_postfix({k.split("/")[-1]: f"{metrics[k]:.3g}" for k in shown if k in metrics})
                 runner.save(stage_state["iterations"])
                 ready = time.perf_counter()
-                if stage_state["frames"] >= total_frames or (
-                    max_episodes is not None and stage_state["episodes"] >= max_episodes
-                ):
+                if last:
                     break
         finally:
             bar.close()
@@ -412,6 +431,33 @@ class POCATrainer:
             metrics["best/success_rate"] = stage_state["best_score"][0]
             metrics["best/convergence_time"] = -stage_state["best_score"][1]
         return metrics
+
+    def _validate(
+        self, best: RunCheckpointer, validation: Validation, stage_state: dict, env_config: SimConfig | None
+    ) -> dict[str, float]:
+        """Play the validation episodes with the current policy; keep its checkpoint if it is the best."""
+        from inducenav.evaluation.rollout import run_episodes
+
+        start = time.perf_counter()
+        log = run_episodes(
+            self.policy,
+            self.scenario,
+            env_config or self.env_config,
+            validation.episodes,
+            deterministic=validation.deterministic,
+            seed=validation.seed,
+            trajectories=0,
+            threads=None,
+        )
+        score = validation_score(log.records)
+        if score > tuple(stage_state.get("best_score") or ()):
+            stage_state["best_score"], stage_state["best_iteration"] = list(score), stage_state["iterations"]
+            best.save(stage_state["iterations"], force=True)
+        return {
+            "validation/success_rate": score[0],
+            "validation/convergence_time": -score[1],
+            "time/validation_s": time.perf_counter() - start,
+        }
 
     def prepare_batch(self, batch: TensorDictBase) -> None:
         """What an iteration does to a collected batch before its minibatches: the normalisers follow

@@ -1,17 +1,18 @@
-"""Stage 2's last policy against the one it kept at its best round, on the same test.
+"""Stage 2's last policy against the one its validation kept, on the same test.
 
-    python benchmarks/best_round.py RUN [RUN ...]
+    python benchmarks/best_policy.py RUN [RUN ...]
 
 The protocol tests the policy at the end of stage 2, so a run whose training success fell late
 and stayed down tests below what it had learned (`benchmarks/training_falls.py`). Stage 2 also
-keeps the checkpoint of its best-scoring round (`stage2/best/`: the highest training success, ties
-broken by the shortest convergence time). For each run folder this prints the best round (its
-iteration in stage 2 and its training success and convergence time) and the test of both
-policies: the last from `test/metrics.json` (the protocol's), the best from `test_best/metrics.json`,
-evaluated here when missing with the protocol's own test (the run's `budget.test_episodes`,
-sampled or deterministic as its `protocol.deterministic_test`, the same seed). The best round is
-chosen on training episodes; its test is on fresh ones, so its numbers are not inflated by the
-choice, but a run tested that way is not the paper's protocol.
+keeps, in `stage2/best/`, the policy that did best on its validation episodes (`budget.validation_*`:
+held-out episodes played every few iterations; the highest success, ties broken by the shortest
+convergence time). For each run folder this prints when that policy was kept (its stage-2
+iteration) and its validation numbers, then the test of both policies: the last from
+`test/metrics.json` (the protocol's), the kept one from `test_best/metrics.json`, evaluated here when
+missing with the protocol's own test (the run's `budget.test_episodes`, sampled or deterministic as
+its `protocol.deterministic_test`, the same seed). The choice is made on validation episodes and
+the test is on others, so the kept policy's test is not inflated by the choice; but a run tested
+that way is not the paper's protocol, which tests the last.
 """
 
 from __future__ import annotations
@@ -27,7 +28,7 @@ BEST_TEST = "test_best"
 
 
 def best_test(run: Path) -> dict:
-    """The best round's test metrics of `run`, evaluated (and saved under `test_best/`) if missing."""
+    """The kept policy's test metrics of `run`, evaluated (and saved under `test_best/`) if missing."""
     path = run / BEST_TEST / "metrics.json"
     if not path.exists():
         from inducenav.evaluation import evaluate
@@ -54,7 +55,7 @@ def _cell(metrics: dict, key: str, scale: float = 1.0, digits: int = 2) -> str:
 
 
 def row(run: Path) -> str:
-    """One markdown row: the best round, then the last and the best policy's test."""
+    """One markdown row: when the kept policy was kept, then the last and the kept policy's test."""
     best = json.loads((run / "stage2" / "result.json").read_text())["metrics"]
     last, kept = json.loads((run / "test" / "metrics.json").read_text()), best_test(run)
     cells = [
@@ -73,9 +74,9 @@ def row(run: Path) -> str:
 
 
 HEADER = (
-    "| run | best round (stage-2 iteration) | its training success | its training convergence (s) "
+    "| run | kept at stage-2 iteration | its validation success | its validation convergence (s) "
     "| last: success (%) | last: convergence (s) | last: collisions / 50 "
-    "| best: success (%) | best: convergence (s) | best: collisions / 50 |\n"
+    "| kept: success (%) | kept: convergence (s) | kept: collisions / 50 |\n"
     "|---|---:|---:|---:|---|---|---|---|---|---|"
 )
 
@@ -87,8 +88,8 @@ def main(argv: Sequence[str] | None = None) -> None:
     for run in args.runs:
         missing = [p for p in ("stage2/result.json", "test/metrics.json") if not (run / p).exists()]
         if missing or not has_checkpoint(run / "stage2" / BEST_DIR):
-            what = ", ".join(missing) or f"a checkpoint in stage2/{BEST_DIR}/ (stage 2 ran before it kept its best)"
-            raise SystemExit(f"{run}: not a finished run with a kept best round: no {what}")
+            what = ", ".join(missing) or f"checkpoint in stage2/{BEST_DIR}/ (stage 2 ran without validation)"
+            raise SystemExit(f"{run}: not a finished run with a kept policy: no {what}")
     print(HEADER)
     for run in args.runs:
         print(row(run), flush=True)
