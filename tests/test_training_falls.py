@@ -26,10 +26,26 @@ def test_reads_a_run_log_in_step_order(training_falls, tmp_path, capsys):
     log = tmp_path / "run_a" / "logs" / "csv" / "exp" / "scalars" / "stage2" / "episode"
     log.mkdir(parents=True)
     (log / "success_rate.csv").write_text("300,0.25\n100,1.0\n200,0.5\n")
+    (log.parent / "loss").mkdir()
+    (log.parent / "loss" / "kl_approx.csv").write_text("100,0.001\n150,0.02\n200,0.001\n250,0.001\n300,0.001\n")
     (tmp_path / "run_b").mkdir()
     training_falls.main([str(tmp_path / "run_a"), str(tmp_path / "run_b"), "--last", "2"])
     out = capsys.readouterr().out.splitlines()
-    assert out[-2] == "| run_a | 3 | 1.00 | 0.25 | 0.38 | 0.75 | 3 |"
-    assert out[-1] == "| run_b | no log | | | | | |"
+    first = out.index("| run_a | 3 | 1.00 | 0.25 | 0.38 | 0.75 | 3 |")
+    assert out[first + 1] == "| run_b | no log | | | | | |"
+    # 1.0 -> 0.5 after step 150's large update; 0.5 -> 0.25 is less than --drop (0.3)
+    assert "| run_a | 2 | 0.50 | 0.0200 |" in out
+    assert out[-1] == "1 drops; 1 with a KL of 0.015 or more among the iterations before them"
     with pytest.raises(SystemExit, match="not a run folder"):
         training_falls.main([str(tmp_path / "nowhere")])
+
+
+def test_each_drop_comes_with_the_largest_kl_of_the_two_rounds_up_to_it(training_falls):
+    success = np.array([[10, 1.0], [20, 0.5], [30, 0.9], [40, 0.2]])
+    steps = np.arange(5, 45, 5)
+    kl = np.column_stack([steps, np.where(steps == 15, 0.05, np.where(steps == 35, 0.002, 0.001))])
+    # point 2 fell 0.5 after the iterations up to step 20 (step 15's large update among them);
+    # point 4 fell 0.7 after those in (20, 40], all small; point 3 rose.
+    drops = training_falls.drops_with_kl(success, kl, drop=0.3)
+    assert [(p, round(d, 6), k) for p, d, k in drops] == [(2, 0.5, 0.05), (4, 0.7, 0.002)]
+    assert training_falls.drops_with_kl(success, kl, drop=0.6) == [(4, pytest.approx(0.7), 0.002)]
