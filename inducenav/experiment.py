@@ -126,6 +126,14 @@ def build_trainer(cfg: DictConfig, loggers=()):
     return trainer, objs
 
 
+def _relative_to(path: Path, folder: Path) -> str:
+    """`path` relative to `folder` when inside it (a run folder's own files move with it), else absolute."""
+    try:
+        return str(path.resolve().relative_to(folder.resolve()))
+    except ValueError:
+        return str(path.resolve())
+
+
 def has_checkpoint(directory: Path) -> bool:
     return directory.is_dir() and any(p.name.startswith("checkpoint") for p in directory.iterdir())
 
@@ -317,7 +325,7 @@ def _run_protocol(cfg: DictConfig, run_dir: Path, trainer, objs: dict, init: Pat
             print(format_summary(metrics))
             # Which weights the numbers are of: the end of training, or the ones stage 2's validation kept.
             saved = json.loads((test_dir / "metrics.json").read_text())
-            checkpoint = None if tested is None else str(tested)
+            checkpoint = None if tested is None else _relative_to(Path(tested), run_dir)
             saved["tested_policy"] = {"policy": protocol.test_policy, "checkpoint": checkpoint}
             _write_json(test_dir / "metrics.json", saved)
             for logger in trainer.loggers:

@@ -78,7 +78,7 @@ def test_stage2_keeps_its_best_validated_policy_beside_its_last(smoke_run):
     assert best["best/success_rate"] == max(float(line.split(",")[1]) for line in logged)
     # The test measures the last policy unless told otherwise, and says so.
     tested = json.loads((run_dir / "test" / "metrics.json").read_text())["tested_policy"]
-    assert tested["policy"] == "last" and "stage2/checkpoints/checkpoint-" in tested["checkpoint"]
+    assert tested["policy"] == "last" and tested["checkpoint"].startswith("stage2/checkpoints/checkpoint-")
 
 
 def test_validation_ranks_success_first_then_convergence_time():
@@ -169,7 +169,7 @@ def test_fine_tuning_alone_and_testing_the_kept_policy(smoke_run, tmp_path):
     metrics = json.loads((out / "test" / "metrics.json").read_text())
     assert value == metrics["success_rate"]["mean"]
     assert metrics["tested_policy"]["policy"] == "best"
-    assert f"stage2/{BEST_DIR}/checkpoint-" in metrics["tested_policy"]["checkpoint"]
+    assert metrics["tested_policy"]["checkpoint"].startswith(f"stage2/{BEST_DIR}/checkpoint-")
 
 
 def test_same_config_and_seed_give_the_same_test_metrics(smoke_run, tmp_path):
