@@ -657,8 +657,11 @@ def build_report(paths: Sequence[str | Path], out: str | Path) -> dict[str, Any]
             else:
                 m = r.metrics
                 eps = r.metrics.get("episodes", r.metrics.get("counts", {}).get("episodes", "?"))
+                # The protocol tests the last policy; say so where a run tested stage 2's kept one instead.
+                kept = (r.metrics.get("tested_policy") or {}).get("policy") == "best"
+                which = "; stage 2's kept policy" if kept else ""
                 lines.append(
-                    f"| {e.name} | {r.seed} | `{r.path}` | tested ({eps} episodes) | "
+                    f"| {e.name} | {r.seed} | `{r.path}` | tested ({eps} episodes{which}) | "
                     f"{_fmt(m.get('success_rate'), 100.0, 1)} | {_fmt(m.get('convergence_time'), 1.0, 2)} |"
                 )
     lines.append("")

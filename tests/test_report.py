@@ -120,6 +120,18 @@ def test_the_report_of_fake_runs_has_the_right_means_and_intervals(runs, tmp_pat
         assert_png(out / name)
 
 
+def test_a_run_tested_on_its_kept_policy_says_so(tmp_path):
+    last = make_run(tmp_path, "s1_ideal", 0, "s1", False, fake_metrics(0.8, 12.0, 20.0, 0.0))
+    kept = make_run(tmp_path, "s1_ideal", 1, "s1", False, fake_metrics(0.97, 9.6, 2.6, 0.0))
+    for run, policy in ((last, "last"), (kept, "best")):
+        data = json.loads((run / "test" / "metrics.json").read_text())
+        data["tested_policy"] = {"policy": policy, "checkpoint": "stage2/best/checkpoint-000000000104"}
+        (run / "test" / "metrics.json").write_text(json.dumps(data))
+    build_report([tmp_path], tmp_path / "report")
+    rows = [line for line in (tmp_path / "report" / "report.md").read_text().splitlines() if "| tested (" in line]
+    assert "tested (1000 episodes) |" in rows[0] and "tested (1000 episodes; stage 2's kept policy) |" in rows[1]
+
+
 def test_an_experiment_with_no_tested_run_is_listed_not_dropped(tmp_path):
     make_run(tmp_path, "s2_2_inducement", 0, "s2_2", True)
     result = build_report([tmp_path], tmp_path / "report")
