@@ -87,8 +87,9 @@ def main(argv: Sequence[str] | None = None) -> None:
     copy_stage1(args.source, args.new)
     from omegaconf import OmegaConf
 
+    started = run_metadata()  # the checkout as the repeat begins (it may change while it trains)
     run_experiment(OmegaConf.create({"resume": str(args.new), "progress": False}), args.new)
-    result = {"source": str(args.source), "repeat": run_metadata()} | compare(args.source, args.new)
+    result = {"source": str(args.source), "repeat": started} | compare(args.source, args.new)
     (args.new / "repeat.json").write_text(json.dumps(result, indent=2))
     verdict = "identical" if result["identical"] else "DIFFERENT"
     print(f"{args.new}: stage 2 and test {verdict} to {args.source}")
