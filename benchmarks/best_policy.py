@@ -22,7 +22,7 @@ import json
 from collections.abc import Sequence
 from pathlib import Path
 
-from inducenav.experiment import BEST_DIR, TEST_SEED_OFFSET, has_checkpoint, load_policy, load_run_config
+from inducenav.experiment import BEST_DIR, has_checkpoint, load_policy, load_run_config, protocol_test
 
 BEST_TEST = "test_best"
 
@@ -31,19 +31,8 @@ def best_test(run: Path) -> dict:
     """The kept policy's test metrics of `run`, evaluated (and saved under `test_best/`) if missing."""
     path = run / BEST_TEST / "metrics.json"
     if not path.exists():
-        from inducenav.evaluation import evaluate
-
-        cfg = load_run_config(run)
-        policy, scenario, env_config, _ = load_policy(run / "stage2" / BEST_DIR)
-        evaluate(
-            policy,
-            scenario,
-            env_config,
-            run / BEST_TEST,
-            episodes=cfg.budget.test_episodes,
-            deterministic=cfg.protocol.deterministic_test,
-            seed=cfg.seed + TEST_SEED_OFFSET,
-        )
+        policy, scenario, set_spawn, _ = load_policy(run / "stage2" / BEST_DIR)
+        protocol_test(policy, load_run_config(run), scenario, set_spawn, run / BEST_TEST)
     return json.loads(path.read_text())
 
 

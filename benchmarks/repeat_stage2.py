@@ -20,8 +20,8 @@ import shutil
 from collections.abc import Sequence
 from pathlib import Path
 
-#: Test numbers that depend on the policy and the episodes, not on the clock or the output folder.
-TIMING = ("rollout_time_s", "wall_time_s", "files", "tested_policy")
+#: Test entries not compared: the clock, the output files, and which checkpoint (a path) was tested.
+NOT_COMPARED = ("rollout_time_s", "wall_time_s", "files", "tested_policy")
 
 
 def copy_stage1(source: Path, new: Path) -> None:
@@ -58,7 +58,7 @@ def compare(source: Path, new: Path) -> dict[str, object]:
     old_test = json.loads((source / "test" / "metrics.json").read_text())
     new_test = json.loads((new / "test" / "metrics.json").read_text())
     test_differs = sorted(
-        k for k in set(old_test) | set(new_test) if k not in TIMING and old_test.get(k) != new_test.get(k)
+        k for k in set(old_test) | set(new_test) if k not in NOT_COMPARED and old_test.get(k) != new_test.get(k)
     )
     return {
         "stage2_series": len(old_logs),

@@ -26,6 +26,8 @@ from pathlib import Path
 
 import numpy as np
 
+from inducenav.report import training_curve
+
 
 @dataclasses.dataclass
 class Falls:
@@ -58,11 +60,8 @@ def falls(success: np.ndarray, last: int = 5) -> Falls:
 
 def read_series(run: Path, stage: str, name: str) -> np.ndarray | None:
     """A run's logged `name` in `stage` as [points, (step, value)], in step order (None if not logged)."""
-    paths = sorted(run.glob(f"logs/csv/*/scalars/{stage}/{name}.csv"))
-    if not paths:
-        return None
-    data = np.loadtxt(paths[0], delimiter=",", ndmin=2)
-    return data[np.argsort(data[:, 0], kind="stable")]
+    curve = training_curve(run, name, stages=(stage,))
+    return None if curve is None else np.column_stack(curve)
 
 
 def read_success(run: Path, stage: str) -> np.ndarray | None:

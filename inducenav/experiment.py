@@ -208,6 +208,22 @@ def lock_run_dir(run_dir: Path) -> TextIO:
     return handle
 
 
+def protocol_test(policy, cfg: DictConfig, scenario, set_spawn, out_dir: Path) -> dict[str, Any]:
+    """The protocol's test of `policy` into `out_dir`: the run's `budget.test_episodes` set-spawn
+    episodes, sampled or deterministic as its `protocol.deterministic_test`, from its test seed."""
+    from inducenav.evaluation import evaluate
+
+    return evaluate(
+        policy,
+        scenario,
+        set_spawn,
+        out_dir,
+        episodes=cfg.budget.test_episodes,
+        deterministic=cfg.protocol.deterministic_test,
+        seed=cfg.seed + TEST_SEED_OFFSET,
+    )
+
+
 def run_experiment(cfg: DictConfig, run_dir: str | Path) -> float:
     """Run (or resume) the protocol; returns the test success rate (the sweepers' objective)."""
     run_dir = Path(run_dir)
@@ -311,23 +327,15 @@ def _run_protocol(cfg: DictConfig, run_dir: Path, trainer, objs: dict, init: Pat
                 tested = trainer.load(best)
             else:
                 tested = trainer.load(last_checkpoints) if last_checkpoints is not None else None
-            from inducenav.evaluation import evaluate, format_summary
+            from inducenav.evaluation import format_summary
+            from inducenav.evaluation.metrics import write_metrics
 
-            metrics = evaluate(
-                trainer.policy,
-                objs["scenario"],
-                set_spawn,
-                test_dir,
-                episodes=budget.test_episodes,
-                deterministic=protocol.deterministic_test,
-                seed=cfg.seed + TEST_SEED_OFFSET,
-            )
+            metrics = protocol_test(trainer.policy, cfg, objs["scenario"], set_spawn, test_dir)
             print(format_summary(metrics))
             # Which weights the numbers are of: the end of training, or the ones stage 2's validation kept.
-            saved = json.loads((test_dir / "metrics.json").read_text())
             checkpoint = None if tested is None else _relative_to(Path(tested), run_dir)
-            saved["tested_policy"] = {"policy": protocol.test_policy, "checkpoint": checkpoint}
-            _write_json(test_dir / "metrics.json", saved)
+            metrics["tested_policy"] = {"policy": protocol.test_policy, "checkpoint": checkpoint}
+            write_metrics(metrics, test_dir / "metrics.json")
             for logger in trainer.loggers:
                 for key in ("success_rate", "convergence_time", "collisions_per_50_episodes", "voice_reminders_target"):
                     if isinstance(metrics.get(key), dict) and metrics[key].get("mean") is not None:

@@ -392,14 +392,14 @@ CURVES = (
 STAGES = ("stage1", "stage2")
 
 
-def training_curve(run_dir: Path, scalar: str) -> tuple[np.ndarray, np.ndarray] | None:
-    """A scalar of a run's CSV training log over its stages: (env-steps, values), or None if not logged.
+def training_curve(run_dir: Path, scalar: str, stages: Sequence[str] = STAGES) -> tuple[np.ndarray, np.ndarray] | None:
+    """A scalar of a run's CSV training log over `stages`: (env-steps, values), or None if not logged.
 
     The trainer logs `<stage>/<scalar>` against its frame counter, which keeps counting across
     stages, so stage 2 continues stage 1's axis.
     """
     steps, values = [], []
-    for stage in STAGES:
+    for stage in stages:
         for path in sorted(run_dir.glob(f"logs/csv/*/scalars/{stage}/{scalar}.csv")):
             data = np.loadtxt(path, delimiter=",", ndmin=2)
             if data.size:
