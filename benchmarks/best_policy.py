@@ -12,7 +12,8 @@ iteration) and its validation numbers, then the test of both policies: the last 
 missing with the protocol's own test (the run's `budget.test_episodes`, sampled or deterministic as
 its `protocol.deterministic_test`, the same seed). The choice is made on validation episodes and
 the test is on others, so the kept policy's test is not inflated by the choice; but a run tested
-that way is not the paper's protocol, which tests the last.
+that way is not the paper's protocol, which tests the last. `python -m inducenav.report RUN ...
+policy=best` builds the report across runs from these tests.
 """
 
 from __future__ import annotations
@@ -23,8 +24,7 @@ from collections.abc import Sequence
 from pathlib import Path
 
 from inducenav.experiment import BEST_DIR, has_checkpoint, load_policy, load_run_config, protocol_test
-
-BEST_TEST = "test_best"
+from inducenav.report import KEPT_POLICY_TEST_DIR as BEST_TEST
 
 
 def best_test(run: Path) -> dict:

@@ -17,7 +17,8 @@ Finds runs (directories holding a `config.yaml` with `name`, `seed`, `scenario: 
   direction only, does not hold, or cannot be checked for want of an experiment.
 
 A run without test results is listed as such (and counted in its experiment's row), never
-dropped.
+dropped. `policy=best` reports each run's test of stage 2's kept policy (the one its validation
+episodes chose; `benchmarks/best_policy.py` tests it) in place of the protocol's test of the last.
 """
 
 from __future__ import annotations
@@ -49,6 +50,11 @@ from inducenav.evaluation.paper_results import (
 from inducenav.sim.scenario import ScenarioError, available_scenarios, load_scenario
 
 TEST_METRICS = Path("test") / "metrics.json"
+#: Where `benchmarks/best_policy.py` writes the test of stage 2's kept policy (the one its validation chose).
+KEPT_POLICY_TEST_DIR = "test_best"
+#: Which test a report reads: the protocol's (`test/`, the last policy unless the run set
+#: `protocol.test_policy=best`) or that of stage 2's kept policy.
+POLICIES = ("last", "best")
 
 #: Two-sided 95% Student's t quantiles t_{0.975, df} for df = 1 .. 30.
 T_975 = (
@@ -169,8 +175,11 @@ def _variant(config: Mapping[str, Any], name: str, inducement: bool | None) -> s
     return "inducement" if inducement else "non_inducement"
 
 
-def load_run(path: Path) -> Run:
-    """A run's identity from its `config.yaml` and its test metrics (or why there are none)."""
+def load_run(path: Path, policy: str = "last") -> Run:
+    """A run's identity from its `config.yaml` and its test metrics (or why there are none).
+
+    `policy="best"` reads the test of stage 2's kept policy instead of the protocol's: `test_best/` where
+    `benchmarks/best_policy.py` wrote it, else `test/` if the run itself tested that policy."""
     try:
         config = yaml.safe_load((path / "config.yaml").read_text()) or {}
     except yaml.YAMLError as err:
@@ -186,6 +195,14 @@ def load_run(path: Path) -> Run:
     enabled = None if enabled is None else bool(enabled)
     run = Run(path, name, config.get("seed", "?"), scenario, _variant(config, name, enabled), enabled, problem=problem)
     metrics_path = path / TEST_METRICS
+    if policy == "best" and not _tested_kept_policy(metrics_path):
+        metrics_path = path / KEPT_POLICY_TEST_DIR / "metrics.json"
+        if not metrics_path.is_file():
+            run.problem = run.problem or (
+                f"no test of stage 2's kept policy (no {KEPT_POLICY_TEST_DIR}/metrics.json: "
+                "python benchmarks/best_policy.py RUN writes it)"
+            )
+            return run
     if not metrics_path.is_file():
         run.problem = run.problem or "missing test results"
         return run
@@ -194,7 +211,8 @@ def load_run(path: Path) -> Run:
         if not isinstance(run.metrics, dict) or not isinstance(run.metrics.get("success_rate"), dict):
             raise KeyError("no success_rate aggregate")
     except (json.JSONDecodeError, KeyError, TypeError) as err:
-        run.metrics, run.problem = None, f"unreadable test/metrics.json ({err.__class__.__name__}: {err})"
+        rel = metrics_path.relative_to(path)
+        run.metrics, run.problem = None, f"unreadable {rel} ({err.__class__.__name__}: {err})"
     else:
         # The situation the test really ran: a `scenario.path=...` run keeps the composed
         # scenario's name in config.yaml, the file's own name is in the metrics.
@@ -202,6 +220,16 @@ def load_run(path: Path) -> Run:
             run.scenario = run.metrics["scenario"]
     run.situation = _situation(run, config)
     return run
+
+
+def _tested_kept_policy(metrics_path: Path) -> bool:
+    """Whether a protocol test (`test/metrics.json`) measured stage 2's kept policy (`protocol.test_policy=best`)."""
+    try:
+        metrics = json.loads(metrics_path.read_text())
+    except (OSError, json.JSONDecodeError):
+        return False
+    tested = metrics.get("tested_policy") if isinstance(metrics, dict) else None
+    return isinstance(tested, dict) and tested.get("policy") == "best"
 
 
 def _situation(run: Run, config: Mapping[str, Any]) -> str:
@@ -559,11 +587,15 @@ def _layout_notes(exps: Sequence[Experiment]) -> list[str]:
     return [*notes, ""] if notes else []
 
 
-def build_report(paths: Sequence[str | Path], out: str | Path) -> dict[str, Any]:
-    """Find, read and group the runs; write `report.md`, `report.json` and the figures to `out`."""
+def build_report(paths: Sequence[str | Path], out: str | Path, policy: str = "last") -> dict[str, Any]:
+    """Find, read and group the runs; write `report.md`, `report.json` and the figures to `out`.
+
+    `policy` chooses each run's test: "last" (the protocol's, `test/`) or "best" (stage 2's kept policy)."""
+    if policy not in POLICIES:
+        raise UsageError(f"policy={policy!r} is not one of {', '.join(POLICIES)}")
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
-    runs = [load_run(p) for p in find_runs(paths)]
+    runs = [load_run(p, policy) for p in find_runs(paths)]
     exps, duplicates = group(runs)
     figures = {}
     for metric, label, unit, scale in COMPARED[:3]:
@@ -597,6 +629,16 @@ def build_report(paths: Sequence[str | Path], out: str | Path) -> dict[str, Any]
     lines += [
         f"{len(runs)} runs in {len(exps)} experiments; {sum(len(e.tested) for e in exps)} with test results.",
         "",
+        *(
+            [
+                "**Tested policy: stage 2's kept one** (`policy=best`): the policy its validation episodes chose",
+                f"(`stage2/best/`, tested in `{KEPT_POLICY_TEST_DIR}/` or by `protocol.test_policy=best`), not",
+                "the last one the paper's protocol tests.",
+                "",
+            ]
+            if policy == "best"
+            else []
+        ),
         "Ours: mean over seeds with a 95% Student's t-interval over the seeds' means when an experiment has",
         "two or more seeds with test results (`t`); with one seed, that run's 95% percentile-bootstrap interval",
         "over its test episodes (`bootstrap`). Paper: the numbers its text gives (1,000 inference episodes);",
@@ -658,7 +700,7 @@ def build_report(paths: Sequence[str | Path], out: str | Path) -> dict[str, Any]
                 m = r.metrics
                 eps = r.metrics.get("episodes", r.metrics.get("counts", {}).get("episodes", "?"))
                 # The protocol tests the last policy; say so where a run tested stage 2's kept one instead.
-                kept = (r.metrics.get("tested_policy") or {}).get("policy") == "best"
+                kept = policy == "best" or (r.metrics.get("tested_policy") or {}).get("policy") == "best"
                 which = "; stage 2's kept policy" if kept else ""
                 lines.append(
                     f"| {e.name} | {r.seed} | `{r.path}` | tested ({eps} episodes{which}) | "
@@ -695,6 +737,7 @@ def build_report(paths: Sequence[str | Path], out: str | Path) -> dict[str, Any]
     lines.append("")
     (out / "report.md").write_text("\n".join(lines))
     result = {
+        "policy": policy,
         "experiments": rows,
         "findings": findings,
         "missing": [{"path": str(r.path), "experiment": r.name, "seed": r.seed, "problem": r.problem} for r in missing],
@@ -705,8 +748,11 @@ def build_report(paths: Sequence[str | Path], out: str | Path) -> dict[str, Any]
     return result
 
 
-OPTIONS = {"out": (str, "output directory, default ./report")}
-USAGE = "usage: python -m inducenav.report <run dirs or parent dirs...> [out=DIR]"
+OPTIONS = {
+    "out": (str, "output directory, default ./report"),
+    "policy": (str, "the test read per run: last (the protocol's test/, default) or best (stage 2's kept policy)"),
+}
+USAGE = "usage: python -m inducenav.report <run dirs or parent dirs...> [out=DIR] [policy=last|best]"
 
 
 def main(argv: Sequence[str] | None = None) -> int:
@@ -718,7 +764,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         paths, opts = parse_args(argv, OPTIONS)
         if not paths:
             raise UsageError("no run directories given")
-        result = build_report(paths, opts.get("out", "report"))
+        result = build_report(paths, opts.get("out", "report"), opts.get("policy", "last"))
     except UsageError as err:
         print(f"error: {err}\n{USAGE}", file=sys.stderr)
         return 2

@@ -216,6 +216,32 @@ def test_the_cli(runs, tmp_path, capsys):
     assert main([]) == 2
 
 
+def test_policy_best_reads_the_kept_policys_test_and_names_runs_without_one(tmp_path, capsys):
+    """`policy=best`: `test_best/` where best_policy.py wrote it, `test/` where the run tested the kept policy
+    itself, and a run with neither is listed as missing, not silently read from the last policy's test."""
+    tested_later = make_run(tmp_path, "s1_ideal", 0, "s1", False, fake_metrics(0.80, 12.0, 20.0, 0.0))
+    (tested_later / "test_best").mkdir()
+    kept = {k: {"mean": m, "ci_low": lo, "ci_high": hi} for k, (m, lo, hi) in fake_metrics(1.0, 8.0, 0.0, 0.0).items()}
+    (tested_later / "test_best" / "metrics.json").write_text(json.dumps(kept | {"episodes": 1000}))
+    tested_itself = make_run(tmp_path, "s1_ideal", 1, "s1", False, fake_metrics(0.90, 10.0, 4.0, 0.0))
+    metrics = json.loads((tested_itself / "test" / "metrics.json").read_text())
+    metrics["tested_policy"] = {"policy": "best", "checkpoint": "stage2/best/checkpoint.pt"}
+    (tested_itself / "test" / "metrics.json").write_text(json.dumps(metrics))
+    untested = make_run(tmp_path, "s1_ideal", 2, "s1", False, fake_metrics(0.50, 20.0, 30.0, 0.0))
+
+    (last,) = build_report([tmp_path], tmp_path / "last")["experiments"]
+    assert last["metrics"]["convergence_time"]["mean"] == pytest.approx(14.0)  # seeds 12, 10, 20
+    result = build_report([tmp_path], tmp_path / "best", policy="best")
+    (best,) = result["experiments"]
+    assert result["policy"] == "best" and best["seeds_tested"] == [0, 1]
+    assert best["metrics"]["convergence_time"]["mean"] == pytest.approx(9.0)  # seeds 8 and 10
+    assert [m["path"] for m in result["missing"]] == [str(untested)]
+    assert "benchmarks/best_policy.py" in result["missing"][0]["problem"]
+    assert "Tested policy: stage 2's kept one" in (tmp_path / "best" / "report.md").read_text()
+    assert main([str(tmp_path), f"out={tmp_path / 'r'}", "policy=first"]) == 2
+    assert "policy='first' is not one of last, best" in capsys.readouterr().err
+
+
 def write_log(run, stage, scalar, rows):
     path = run / "logs" / "csv" / "exp" / "scalars" / stage / f"{scalar}.csv"
     path.parent.mkdir(parents=True, exist_ok=True)
