@@ -222,14 +222,18 @@ def load_run(path: Path, policy: str = "last") -> Run:
     return run
 
 
-def _tested_kept_policy(metrics_path: Path) -> bool:
-    """Whether a protocol test (`test/metrics.json`) measured stage 2's kept policy (`protocol.test_policy=best`)."""
-    try:
-        metrics = json.loads(metrics_path.read_text())
-    except (OSError, json.JSONDecodeError):
-        return False
+def _is_kept_policy_test(metrics: Any) -> bool:
+    """Whether test metrics measured stage 2's kept policy (a run's own `protocol.test_policy=best`)."""
     tested = metrics.get("tested_policy") if isinstance(metrics, dict) else None
     return isinstance(tested, dict) and tested.get("policy") == "best"
+
+
+def _tested_kept_policy(metrics_path: Path) -> bool:
+    """Whether the protocol's test file (`test/metrics.json`) measured stage 2's kept policy."""
+    try:
+        return _is_kept_policy_test(json.loads(metrics_path.read_text()))
+    except (OSError, json.JSONDecodeError):
+        return False
 
 
 def _situation(run: Run, config: Mapping[str, Any]) -> str:
@@ -700,7 +704,7 @@ def build_report(paths: Sequence[str | Path], out: str | Path, policy: str = "la
                 m = r.metrics
                 eps = r.metrics.get("episodes", r.metrics.get("counts", {}).get("episodes", "?"))
                 # The protocol tests the last policy; say so where a run tested stage 2's kept one instead.
-                kept = policy == "best" or (r.metrics.get("tested_policy") or {}).get("policy") == "best"
+                kept = policy == "best" or _is_kept_policy_test(r.metrics)
                 which = "; stage 2's kept policy" if kept else ""
                 lines.append(
                     f"| {e.name} | {r.seed} | `{r.path}` | tested ({eps} episodes{which}) | "
