@@ -64,12 +64,6 @@ def read_series(run: Path, stage: str, name: str) -> np.ndarray | None:
     return None if curve is None else np.column_stack(curve)
 
 
-def read_success(run: Path, stage: str) -> np.ndarray | None:
-    """A run's logged success in `stage`, in logged order (None if the run has no such log)."""
-    data = read_series(run, stage, "episode/success_rate")
-    return None if data is None else data[:, 1]
-
-
 def drops_with_kl(success: np.ndarray, kl: np.ndarray, drop: float) -> list[tuple[int, float, float]]:
     """(1-based point, drop, largest KL of the iterations after point - 2 up to the point, NaN if none)
     for every drop of at least `drop` from one point to the next. Both series are [points, (step, value)]."""
@@ -111,21 +105,18 @@ def main(argv: Sequence[str] | None = None) -> None:
     missing = [str(r) for r in args.runs if not r.is_dir()]
     if missing:
         raise SystemExit(f"not a run folder: {', '.join(missing)}")
-    rows = []
-    for run in args.runs:
-        success = read_success(run, args.stage)
-        rows.append((run.name, None if success is None or success.size == 0 else falls(success, args.last)))
+    success = {run: read_series(run, args.stage, "episode/success_rate") for run in args.runs}
+    rows = [(run.name, None if s is None or not len(s) else falls(s[:, 1], args.last)) for run, s in success.items()]
     print(f"{args.stage}: training success (`episode/success_rate`), one point per iteration that ended episodes")
     print(table(rows, args.last))
     print(f"\ndrops of {args.drop:g} or more from one point to the next, and the largest KL before each")
     print("| run | point | drop | largest KL of the two rounds up to it |\n|---|---:|---:|---:|")
     total = large = 0
     for run in args.runs:
-        success = read_series(run, args.stage, "episode/success_rate")
         kl = read_series(run, args.stage, "loss/kl_approx")
-        if success is None or kl is None:
+        if success[run] is None or kl is None:
             continue
-        for point, fell, worst in drops_with_kl(success, kl, args.drop):
+        for point, fell, worst in drops_with_kl(success[run], kl, args.drop):
             total, large = total + 1, large + int(worst >= args.kl)
             print(f"| {run.name} | {point} | {fell:.2f} | {worst:.4f} |")
     print(f"\n{total} drops; {large} with a KL of {args.kl:g} or more among the iterations before them")
