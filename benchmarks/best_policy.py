@@ -5,8 +5,9 @@
 The protocol tests the policy at the end of stage 2, so a run whose training success fell late
 and stayed down tests below what it had learned (`benchmarks/training_falls.py`). Stage 2 also
 keeps, in `stage2/best/`, the policy that did best on its validation episodes (`budget.validation_*`:
-held-out episodes played every few iterations; the highest success, ties broken by the shortest
-convergence time). For each run folder this prints when that policy was kept (its stage-2
+held-out episodes played every few iterations; the highest success, or with
+`budget.validation_criterion=safe_success` the most episodes converged with no crash, ties broken by
+the shortest convergence time). For each run folder this prints when that policy was kept (its stage-2
 iteration) and its validation numbers, then the test of both policies: the last from
 `test/metrics.json` (the protocol's), the kept one from `test_best/metrics.json`, evaluated here when
 missing with the protocol's own test (the run's `budget.test_episodes`, sampled or deterministic as
@@ -25,6 +26,7 @@ from pathlib import Path
 
 from inducenav.experiment import BEST_DIR, has_checkpoint, load_policy, load_run_config, protocol_test
 from inducenav.report import KEPT_POLICY_TEST_DIR as BEST_TEST
+from inducenav.training.config import VALIDATION_CRITERIA
 
 
 def best_test(run: Path) -> dict:
@@ -43,6 +45,14 @@ def _cell(metrics: dict, key: str, scale: float = 1.0, digits: int = 2) -> str:
     return f"{scale * m['mean']:.{digits}f} [{scale * m['ci_low']:.{digits}f}, {scale * m['ci_high']:.{digits}f}]"
 
 
+def _kept_score(best: dict) -> str:
+    """The kept policy's validation rate, named by the criterion that chose it (`budget.validation_criterion`)."""
+    for criterion in VALIDATION_CRITERIA:
+        if f"best/{criterion}_rate" in best:
+            return f"{100 * best[f'best/{criterion}_rate']:.0f}% {criterion.replace('_', ' ')}"
+    raise KeyError(f"no best/<criterion>_rate among {sorted(best)}")
+
+
 def row(run: Path) -> str:
     """One markdown row: when the kept policy was kept, then the last and the kept policy's test."""
     best = json.loads((run / "stage2" / "result.json").read_text())["metrics"]
@@ -50,7 +60,7 @@ def row(run: Path) -> str:
     cells = [
         run.name,
         f"{best['best/iteration']:.0f}",
-        f"{100 * best['best/success_rate']:.0f}%",
+        _kept_score(best),
         f"{best['best/convergence_time']:.2f}",
     ]
     for m in (last, kept):
@@ -63,7 +73,7 @@ def row(run: Path) -> str:
 
 
 HEADER = (
-    "| run | kept at stage-2 iteration | its validation success | its validation convergence (s) "
+    "| run | kept at stage-2 iteration | its validation score | its validation convergence (s) "
     "| last: success (%) | last: convergence (s) | last: collisions / 50 "
     "| kept: success (%) | kept: convergence (s) | kept: collisions / 50 |\n"
     "|---|---:|---:|---:|---|---|---|---|---|---|"

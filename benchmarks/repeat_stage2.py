@@ -1,6 +1,6 @@
 """Train a finished run's stage 2 again from its stage-1 checkpoint, and check it comes out the same.
 
-    python benchmarks/repeat_stage2.py SOURCE_RUN NEW_RUN
+    python benchmarks/repeat_stage2.py SOURCE_RUN NEW_RUN [--validation-criterion safe_success]
 
 Copies the source run's `config.yaml`, `meta.json`, `stage1/` and stage-1 training log into
 `NEW_RUN` (which must not exist), resumes it there (stage 2 and the test, with the source's config;
@@ -10,6 +10,8 @@ compares: every stage-2 training-log series and the test's numbers, value for va
 comparison. A repeat on the same kind of machine and precision should match to the bit; one that
 does not says where it parted. The new run keeps what stage 2 now keeps besides (`stage2/best/`,
 see `benchmarks/best_policy.py`), so repeating an older run adds its validated policy without changing it.
+`--validation-criterion` keeps that policy by another `budget.validation_criterion` than the source's
+(the only setting a repeat may change: validation leaves training alone, so the rest still repeats).
 """
 
 from __future__ import annotations
@@ -19,6 +21,8 @@ import json
 import shutil
 from collections.abc import Sequence
 from pathlib import Path
+
+from inducenav.training.config import VALIDATION_CRITERIA
 
 #: Test entries not compared: the clock, the output files, and which checkpoint (a path) was tested.
 NOT_COMPARED = ("rollout_time_s", "wall_time_s", "files", "tested_policy")
@@ -73,6 +77,11 @@ def main(argv: Sequence[str] | None = None) -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("source", type=Path, help="a finished run folder with stage1/ checkpoints and test/")
     parser.add_argument("new", type=Path, help="the new run folder (must not exist)")
+    parser.add_argument(
+        "--validation-criterion",
+        choices=VALIDATION_CRITERIA,
+        help="what the kept policy must do best (budget.validation_criterion); default: the source's",
+    )
     args = parser.parse_args(argv)
     from inducenav.experiment import has_checkpoint, run_experiment, run_metadata
 
@@ -87,9 +96,15 @@ def main(argv: Sequence[str] | None = None) -> None:
     copy_stage1(args.source, args.new)
     from omegaconf import OmegaConf
 
+    if args.validation_criterion is not None:
+        config = OmegaConf.load(args.new / "config.yaml")
+        config.budget.validation_criterion = args.validation_criterion
+        OmegaConf.save(config, args.new / "config.yaml")
+
     started = run_metadata()  # the checkout as the repeat begins (it may change while it trains)
     run_experiment(OmegaConf.create({"resume": str(args.new), "progress": False}), args.new)
-    result = {"source": str(args.source), "repeat": started} | compare(args.source, args.new)
+    result = {"source": str(args.source), "repeat": started, "validation_criterion": args.validation_criterion}
+    result |= compare(args.source, args.new)
     (args.new / "repeat.json").write_text(json.dumps(result, indent=2))
     verdict = "identical" if result["identical"] else "DIFFERENT"
     print(f"{args.new}: stage 2 and test {verdict} to {args.source}")

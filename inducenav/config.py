@@ -16,7 +16,7 @@ from hydra.core.config_store import ConfigStore
 from omegaconf import MISSING, DictConfig, OmegaConf
 
 from inducenav.sim.config import SPAWN_VARIANTS, ConfigError, SimConfig
-from inducenav.training.config import AlgoConfig, CuriosityConfig, ImitationConfig, ModelConfig
+from inducenav.training.config import VALIDATION_CRITERIA, AlgoConfig, CuriosityConfig, ImitationConfig, ModelConfig
 
 
 @dataclasses.dataclass
@@ -68,6 +68,7 @@ class BudgetConfig:
     # Defaults here, not MISSING: run folders saved before these keys existed still load and resume.
     validation_episodes: int = 100  # held-out episodes that choose the policy stage 2 keeps in stage2/best/ (0: none)
     validation_interval: int = 10  # iterations between those validations (and one at the end)
+    validation_criterion: str = "success"  # what "best" means there: success | safe_success (no crash either)
 
 
 @dataclasses.dataclass
@@ -173,6 +174,10 @@ def validate(cfg, env, algo, model, curiosity, imitation, budget, protocol) -> N
         raise ConfigError(
             f"budget.validation_episodes={budget.validation_episodes!r} must be >= 0 (0: no validation) and "
             f"budget.validation_interval={budget.validation_interval!r} >= 1"
+        )
+    if budget.validation_criterion not in VALIDATION_CRITERIA:
+        raise ConfigError(
+            f"budget.validation_criterion={budget.validation_criterion!r} is not allowed: one of {VALIDATION_CRITERIA}"
         )
     if protocol.test_policy == "best" and not (
         protocol.stage2 and budget.stage2_episodes > 0 and budget.validation_episodes > 0

@@ -273,6 +273,7 @@ def _run_protocol(cfg: DictConfig, run_dir: Path, trainer, objs: dict, init: Pat
             interval=budget.validation_interval,
             seed=cfg.seed + VALIDATION_SEED_OFFSET,
             deterministic=protocol.deterministic_test,
+            criterion=budget.validation_criterion,
         )
     last_checkpoints = init
     try:

@@ -138,6 +138,11 @@ def test_an_unknown_group_option_fails():
         ("protocol.test_policy=best protocol.stage2=false", ConfigError, r"test_policy=best .*protocol.stage2=False"),
         ("protocol.test_policy=best budget.validation_episodes=0", ConfigError, r"validation_episodes=0\); use"),
         ("budget.validation_interval=0", ConfigError, "budget.validation_interval=0"),
+        (
+            "budget.validation_criterion=fastest",
+            ConfigError,
+            r"budget.validation_criterion='fastest' is not allowed: one of \('success', 'safe_success'\)",
+        ),
         ("model.critic.num_heads=3", ConfigError, "num_heads"),
         ("model.actor.voice_prior=1.0", ConfigError, "model.actor.voice_prior=1.0"),
         ("curiosity.gamma=1.5", ConfigError, "curiosity.gamma"),

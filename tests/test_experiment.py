@@ -76,6 +76,15 @@ def test_stage2_keeps_its_best_validated_policy_beside_its_last(smoke_run):
     logged = next(run_dir.glob("logs/csv/*/scalars/stage2/validation/success_rate.csv")).read_text().splitlines()
     assert len(logged) == stage2["counters"]["iterations"] - stage1["counters"]["iterations"]
     assert best["best/success_rate"] == max(float(line.split(",")[1]) for line in logged)
+    # Beside it, the same episodes' safe success (never above success) and collisions.
+    folder = next(run_dir.glob("logs/csv/*/scalars/stage2/validation"))
+    series = {
+        name: [float(line.split(",")[1]) for line in (folder / f"{name}.csv").read_text().splitlines()]
+        for name in ("success_rate", "safe_success_rate", "collisions_per_50_episodes")
+    }
+    assert len(series["safe_success_rate"]) == len(logged) == len(series["collisions_per_50_episodes"])
+    for success, safe, collisions in zip(*series.values(), strict=True):
+        assert 0.0 <= safe <= success and collisions >= 0.0
     # The test measures the last policy unless told otherwise, and says so.
     tested = json.loads((run_dir / "test" / "metrics.json").read_text())["tested_policy"]
     assert tested["policy"] == "last" and tested["checkpoint"].startswith("stage2/checkpoints/checkpoint-")
@@ -85,7 +94,7 @@ def test_validation_ranks_success_first_then_convergence_time():
     from inducenav.training.trainer import Validation, validation_score
 
     def episodes(*outcomes):
-        return [{"success": ok, "convergence_time": t} for ok, t in outcomes]
+        return [{"success": ok, "convergence_time": t, "crashes_wall": 0, "crashes_agent": 0} for ok, t in outcomes]
 
     fast_fail = validation_score(episodes((True, 9.0), (False, 30.0)))
     slow_win = validation_score(episodes((True, 20.0), (True, 22.0)))
@@ -93,6 +102,25 @@ def test_validation_ranks_success_first_then_convergence_time():
     assert fast_fail == (0.5, -19.5) and fast_fail < slow_win < fast_win
     with pytest.raises(ValueError, match="episodes >= 1 and interval >= 1"):
         Validation(episodes=0, interval=10, seed=0)
+    with pytest.raises(ValueError, match=r"criterion 'fastest' is not allowed: one of \('success', 'safe_success'\)"):
+        Validation(episodes=10, interval=10, seed=0, criterion="fastest")
+
+
+def test_safe_success_counts_an_episode_only_if_nothing_crashed_in_it():
+    from inducenav.training.trainer import validation_score
+
+    def episode(success, time, wall=0, agent=0):
+        return {"success": success, "convergence_time": time, "crashes_wall": wall, "crashes_agent": agent}
+
+    # converged, then an agent walked off its goal into a wall; converged cleanly; two agents collided and failed
+    records = [episode(True, 9.0, wall=1), episode(True, 10.0), episode(False, 30.0, agent=2)]
+    assert validation_score(records, "success") == (pytest.approx(2 / 3), pytest.approx(-49 / 3))
+    assert validation_score(records, "safe_success") == (pytest.approx(1 / 3), pytest.approx(-49 / 3))
+    # the crash-free policy ranks above the faster one whose converged group later crashes, only by safe success
+    crashing = [episode(True, 9.0, wall=1), episode(True, 9.0)]
+    clean = [episode(True, 11.0), episode(True, 11.0)]
+    assert validation_score(crashing, "success") > validation_score(clean, "success")
+    assert validation_score(crashing, "safe_success") < validation_score(clean, "safe_success")
 
 
 def test_validation_only_watches_training(smoke_run, tmp_path):
@@ -142,6 +170,22 @@ def test_a_run_restarted_between_its_stages_trains_stage2_as_if_never_stopped(
     assert added["stage2_series_differing"] == {"loss/kl_approx.csv": 2}
     with pytest.raises(SystemExit, match="already exists"):
         repeat.main([str(run_dir), str(new)])
+
+
+def test_a_repeat_may_keep_its_policy_by_safe_success_and_trains_the_same(smoke_run, load_benchmark, tmp_path):
+    repeat = load_benchmark("repeat_stage2")
+    run_dir, _ = smoke_run
+    new = tmp_path / "safe"
+    repeat.main([str(run_dir), str(new), "--validation-criterion", "safe_success"])
+    report = json.loads((new / "repeat.json").read_text())
+    assert report["identical"] and report["validation_criterion"] == "safe_success"
+    assert OmegaConf.load(new / "config.yaml").budget.validation_criterion == "safe_success"
+    best = json.loads((new / "stage2" / "result.json").read_text())["metrics"]
+    assert "best/success_rate" not in best
+    logged = next(new.glob("logs/csv/*/scalars/stage2/validation/safe_success_rate.csv")).read_text().splitlines()
+    assert best["best/safe_success_rate"] == max(float(line.split(",")[1]) for line in logged)
+    with pytest.raises(SystemExit):
+        repeat.main([str(run_dir), str(tmp_path / "bad"), "--validation-criterion", "fastest"])
 
 
 def test_fine_tuning_alone_and_testing_the_kept_policy(smoke_run, tmp_path):

@@ -10,6 +10,7 @@ budget:
   checkpoint_interval: 10
   validation_episodes: 100    # stage 2's held-out episodes: the policy that does best on them is kept in stage2/best/  [A]
   validation_interval: 10     # iterations between validations, and one at the end (27 in a cpu_finetune stage 2)
+  validation_criterion: success   # what the kept policy does best at: success | safe_success (converged, nothing crashed in the episode)  [A]
 # At this budget the paper's sparse rewards teach nothing (results/paper-study-sparse/: 0%
 # success in all nine experiments); a potential-based progress reward (0.1 per metre gained
 # towards the goal; it sums to 0.1 x (first - last distance) over an episode, so it cannot be

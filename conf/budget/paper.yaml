@@ -10,3 +10,4 @@ budget:
   checkpoint_interval: 20
   validation_episodes: 100
   validation_interval: 20
+  validation_criterion: success

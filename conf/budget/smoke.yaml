@@ -8,6 +8,7 @@ budget:
   checkpoint_interval: 1
   validation_episodes: 4
   validation_interval: 1
+  validation_criterion: success
 algo:
   frames_per_batch: 256
   minibatch_size: 64

@@ -17,6 +17,11 @@ from inducenav.models.layers import PRECISIONS
 from inducenav.objectives.schedules import SCHEDULES
 from inducenav.sim.config import CONF_DIR, ConfigError, build_dataclass, merge
 
+#: `success`: the share of episodes in which the group converged (the paper's success), whatever crashed
+#: before or after; `safe_success`: the share that converged with no agent crashing at any time in them
+#: (the paper reports collisions beside success, and a crash after convergence counts among them).
+VALIDATION_CRITERIA = ("success", "safe_success")
+
 
 @dataclasses.dataclass
 class AlgoConfig:

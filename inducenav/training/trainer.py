@@ -28,6 +28,7 @@ from torchrl.data import LazyTensorStorage, RandomSampler, SamplerWithoutReplace
 from tqdm.auto import tqdm
 
 from inducenav.envs import InduceNavEnv
+from inducenav.evaluation.metrics import COLLISION_WINDOW
 from inducenav.models.actor import ActorNetwork, flatten_observation, make_actor
 from inducenav.models.critic import POCACritic
 from inducenav.models.curiosity import ICM
@@ -39,7 +40,13 @@ from inducenav.objectives.poca_loss import POCALoss
 from inducenav.objectives.schedules import Schedule
 from inducenav.sim import ACTION_NVEC, SimConfig
 from inducenav.sim.config import ConfigError
-from inducenav.training.config import AlgoConfig, CuriosityConfig, ImitationConfig, ModelConfig
+from inducenav.training.config import (
+    VALIDATION_CRITERIA,
+    AlgoConfig,
+    CuriosityConfig,
+    ImitationConfig,
+    ModelConfig,
+)
 from inducenav.training.demonstrations import record_demonstrations
 
 # ML-Agents' schedule floors (mlagents-poca.md 5).
@@ -79,24 +86,36 @@ class Validation:
     Every `interval` iterations, and at the stage's last, the current policy plays `episodes`
     episodes of the stage's environment drawn from `seed`: the same episodes every time, none of
     them training episodes, and the random state of training is left as it was (so training is the
-    same with or without it). The weights that score best (`validation_score`) are kept.
+    same with or without it). The weights that score best (`validation_score` by `criterion`) are kept.
     """
 
     episodes: int
     interval: int
     seed: int
     deterministic: bool = False
+    criterion: str = "success"
 
     def __post_init__(self) -> None:
         if self.episodes < 1 or self.interval < 1:
             raise ValueError(f"validation needs episodes >= 1 and interval >= 1, got {self.episodes}, {self.interval}")
+        if self.criterion not in VALIDATION_CRITERIA:
+            raise ValueError(f"validation criterion {self.criterion!r} is not allowed: one of {VALIDATION_CRITERIA}")
 
 
-def validation_score(records: Sequence[dict[str, Any]]) -> tuple[float, float]:
-    """Episodes' success rate, ties broken by their mean convergence time (sooner is better; a
-    failed episode counts its full length), as one comparable tuple."""
-    success = float(np.mean([r["success"] for r in records]))
-    return success, -float(np.mean([r["convergence_time"] for r in records]))
+def _crashes(record: dict[str, Any]) -> int:
+    return int(record["crashes_wall"]) + int(record["crashes_agent"])
+
+
+def validation_score(records: Sequence[dict[str, Any]], criterion: str = "success") -> tuple[float, float]:
+    """Episodes' rate of success (`criterion`: `VALIDATION_CRITERIA`), ties broken by their mean
+    convergence time (sooner is better; a failed episode counts its full length), as one comparable tuple."""
+    if criterion == "success":
+        rate = np.mean([r["success"] for r in records])
+    elif criterion == "safe_success":
+        rate = np.mean([bool(r["success"]) and _crashes(r) == 0 for r in records])
+    else:
+        raise ValueError(f"validation criterion {criterion!r} is not allowed: one of {VALIDATION_CRITERIA}")
+    return float(rate), -float(np.mean([r["convergence_time"] for r in records]))
 
 
 class TrainingDivergedError(RuntimeError):
@@ -428,7 +447,7 @@ class POCATrainer:
         runner.save(stage_state["iterations"], force=True)
         if best is not None and stage_state.get("best_score") is not None:
             metrics["best/iteration"] = float(stage_state["best_iteration"])
-            metrics["best/success_rate"] = stage_state["best_score"][0]
+            metrics[f"best/{validation.criterion}_rate"] = stage_state["best_score"][0]
             metrics["best/convergence_time"] = -stage_state["best_score"][1]
         return metrics
 
@@ -449,12 +468,17 @@ class POCATrainer:
             trajectories=0,
             threads=None,
         )
-        score = validation_score(log.records)
+        score = validation_score(log.records, validation.criterion)
         if score > tuple(stage_state.get("best_score") or ()):
             stage_state["best_score"], stage_state["best_iteration"] = list(score), stage_state["iterations"]
             best.save(stage_state["iterations"], force=True)
+        success = validation_score(log.records, "success")[0]
+        safe_success = validation_score(log.records, "safe_success")[0]
+        collisions = COLLISION_WINDOW * float(np.mean([_crashes(r) for r in log.records]))
         return {
-            "validation/success_rate": score[0],
+            "validation/success_rate": success,
+            "validation/safe_success_rate": safe_success,
+            "validation/collisions_per_50_episodes": collisions,
             "validation/convergence_time": -score[1],
             "time/validation_s": time.perf_counter() - start,
         }
