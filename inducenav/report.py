@@ -108,6 +108,7 @@ class Run:
     metrics: dict[str, Any] | None = None
     problem: str | None = None  # why there are no metrics
     situation: str = ""  # the paper's situation the layout stands for (its name unless the file says)
+    validation_criterion: str = "success"  # what stage 2's kept policy did best (`budget.validation_criterion`)
 
 
 @dataclass
@@ -194,6 +195,9 @@ def load_run(path: Path, policy: str = "last") -> Run:
     enabled = inducement.get("enabled") if isinstance(inducement, Mapping) else None
     enabled = None if enabled is None else bool(enabled)
     run = Run(path, name, config.get("seed", "?"), scenario, _variant(config, name, enabled), enabled, problem=problem)
+    budget = config.get("budget")
+    if isinstance(budget, Mapping) and budget.get("validation_criterion"):
+        run.validation_criterion = str(budget["validation_criterion"])
     metrics_path = path / TEST_METRICS
     if policy == "best" and not _tested_kept_policy(metrics_path):
         metrics_path = path / KEPT_POLICY_TEST_DIR / "metrics.json"
@@ -637,7 +641,8 @@ def build_report(paths: Sequence[str | Path], out: str | Path, policy: str = "la
             [
                 "**Tested policy: stage 2's kept one** (`policy=best`): the policy its validation episodes chose",
                 f"(`stage2/best/`, tested in `{KEPT_POLICY_TEST_DIR}/` or by `protocol.test_policy=best`), not",
-                "the last one the paper's protocol tests.",
+                "the last one the paper's protocol tests. The status column names what it did best there",
+                "(`budget.validation_criterion`: success, or safe success with nothing crashed).",
                 "",
             ]
             if policy == "best"
@@ -705,7 +710,8 @@ def build_report(paths: Sequence[str | Path], out: str | Path, policy: str = "la
                 eps = r.metrics.get("episodes", r.metrics.get("counts", {}).get("episodes", "?"))
                 # The protocol tests the last policy; say so where a run tested stage 2's kept one instead.
                 kept = policy == "best" or _is_kept_policy_test(r.metrics)
-                which = "; stage 2's kept policy" if kept else ""
+                criterion = r.validation_criterion.replace("_", " ")
+                which = f"; stage 2's kept policy, by {criterion}" if kept else ""
                 lines.append(
                     f"| {e.name} | {r.seed} | `{r.path}` | tested ({eps} episodes{which}) | "
                     f"{_fmt(m.get('success_rate'), 100.0, 1)} | {_fmt(m.get('convergence_time'), 1.0, 2)} |"

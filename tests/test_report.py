@@ -127,9 +127,17 @@ def test_a_run_tested_on_its_kept_policy_says_so(tmp_path):
         data = json.loads((run / "test" / "metrics.json").read_text())
         data["tested_policy"] = {"policy": policy, "checkpoint": "stage2/best/checkpoint-000000000104"}
         (run / "test" / "metrics.json").write_text(json.dumps(data))
+    safe = make_run(tmp_path, "s1_ideal", 2, "s1", False, fake_metrics(0.99, 9.0, 0.0, 0.0))
+    data = json.loads((safe / "test" / "metrics.json").read_text())
+    data["tested_policy"] = {"policy": "best", "checkpoint": "stage2/best/checkpoint-000000000120"}
+    (safe / "test" / "metrics.json").write_text(json.dumps(data))
+    config = yaml.safe_load((safe / "config.yaml").read_text())
+    (safe / "config.yaml").write_text(yaml.safe_dump(config | {"budget": {"validation_criterion": "safe_success"}}))
     build_report([tmp_path], tmp_path / "report")
     rows = [line for line in (tmp_path / "report" / "report.md").read_text().splitlines() if "| tested (" in line]
-    assert "tested (1000 episodes) |" in rows[0] and "tested (1000 episodes; stage 2's kept policy) |" in rows[1]
+    assert "tested (1000 episodes) |" in rows[0]
+    assert "tested (1000 episodes; stage 2's kept policy, by success) |" in rows[1]  # the default criterion
+    assert "tested (1000 episodes; stage 2's kept policy, by safe success) |" in rows[2]
 
 
 def test_an_experiment_with_no_tested_run_is_listed_not_dropped(tmp_path):
