@@ -22,10 +22,8 @@ import shutil
 from collections.abc import Sequence
 from pathlib import Path
 
+from inducenav.evaluation.compare import compare_runs
 from inducenav.training.config import VALIDATION_CRITERIA
-
-#: Test entries not compared: the clock, the output files, and which checkpoint (a path) was tested.
-NOT_COMPARED = ("rollout_time_s", "wall_time_s", "files", "tested_policy")
 
 
 def copy_stage1(source: Path, new: Path) -> None:
@@ -38,38 +36,22 @@ def copy_stage1(source: Path, new: Path) -> None:
         shutil.copytree(log, new / log.relative_to(source))
 
 
-def stage2_logs(run: Path) -> dict[str, list[str]]:
-    """Each stage-2 CSV series of a run (name -> lines), timing series left out."""
-    series = {}
-    for path in sorted(run.glob("logs/csv/*/scalars/stage2/**/*.csv")):
-        name = str(path.relative_to(run)).split("/scalars/stage2/", 1)[1]
-        if not name.startswith("time/"):
-            series[name] = path.read_text().splitlines()
-    return series
-
-
 def compare(source: Path, new: Path) -> dict[str, object]:
     """Which of `source`'s stage-2 series and test numbers `new` does not repeat (first differing line),
-    and which series `new` logs besides."""
-    old_logs, new_logs = stage2_logs(source), stage2_logs(new)
-    parted = {}
-    # A series the source never logged (the validation of an older run repeated) is an addition, not a difference.
-    for name in sorted(old_logs):
-        a, b = old_logs[name], new_logs.get(name, [])
-        if a != b:
-            differing = [i for i, (x, y) in enumerate(zip(a, b, strict=False)) if x != y]
-            parted[name] = (differing[0] if differing else min(len(a), len(b))) + 1
-    old_test = json.loads((source / "test" / "metrics.json").read_text())
-    new_test = json.loads((new / "test" / "metrics.json").read_text())
-    test_differs = sorted(
-        k for k in set(old_test) | set(new_test) if k not in NOT_COMPARED and old_test.get(k) != new_test.get(k)
-    )
+    and which series `new` logs besides (`inducenav.evaluation.compare`, on stage 2 alone: the repeat's
+    stage 1 is the source's own, copied)."""
+    result = compare_runs(source, new, stages=("stage2",))
+
+    def in_stage2(names):
+        return [name.removeprefix("stage2/") for name in names]
+
+    differing = dict(zip(in_stage2(result["series_differing"]), result["series_differing"].values(), strict=True))
     return {
-        "stage2_series": len(old_logs),
-        "stage2_series_differing": parted,  # series -> first differing line (1-based)
-        "stage2_series_added": sorted(set(new_logs) - set(old_logs)),
-        "test_keys_differing": test_differs,
-        "identical": not parted and not test_differs,
+        "stage2_series": result["series"],
+        "stage2_series_differing": differing,  # series -> first differing line (1-based)
+        "stage2_series_added": in_stage2(result["series_added"]),
+        "test_keys_differing": result["test_keys_differing"],
+        "identical": not differing and not result["test_keys_differing"],
     }
 
 
