@@ -163,7 +163,7 @@ def main() -> None:
     print(f"(the update's products replayed alone take {matmul_s:.2f} s, at peak rate {peak_s:.2f} s)")
     print(
         f"agent-steps count live agents' decisions: {agent_steps / frames_per_batch:.2f} per env-step in this batch. "
-        f"With all {n_agents} alive (the update costs the same), the bound at peak is "
+        f"With all {n_agents} alive (the same products: every slot is multiplied, live or not), the bound at peak is "
         f"{n_agents * frames_per_batch / (collect_s + peak_s):,.0f} agent-steps/s"
     )
     print()
