@@ -41,15 +41,11 @@ def compare(source: Path, new: Path) -> dict[str, object]:
     and which series `new` logs besides (`inducenav.evaluation.compare`, on stage 2 alone: the repeat's
     stage 1 is the source's own, copied)."""
     result = compare_runs(source, new, stages=("stage2",))
-
-    def in_stage2(names):
-        return [name.removeprefix("stage2/") for name in names]
-
-    differing = dict(zip(in_stage2(result["series_differing"]), result["series_differing"].values(), strict=True))
+    differing = {name.removeprefix("stage2/"): line for name, line in result["series_differing"].items()}
     return {
         "stage2_series": result["series"],
         "stage2_series_differing": differing,  # series -> first differing line (1-based)
-        "stage2_series_added": in_stage2(result["series_added"]),
+        "stage2_series_added": [name.removeprefix("stage2/") for name in result["series_added"]],
         "test_keys_differing": result["test_keys_differing"],
         "identical": not differing and not result["test_keys_differing"],
     }

@@ -91,14 +91,17 @@ def test_stage2_keeps_its_best_validated_policy_beside_its_last(smoke_run):
 
 
 def test_validation_ranks_success_first_then_convergence_time():
-    from inducenav.training.trainer import Validation, validation_score
+    from inducenav.training.trainer import Validation, validation_rates, validation_score
+
+    def score(records):
+        return validation_score(validation_rates(records))
 
     def episodes(*outcomes):
         return [{"success": ok, "convergence_time": t, "crashes_wall": 0, "crashes_agent": 0} for ok, t in outcomes]
 
-    fast_fail = validation_score(episodes((True, 9.0), (False, 30.0)))
-    slow_win = validation_score(episodes((True, 20.0), (True, 22.0)))
-    fast_win = validation_score(episodes((True, 12.0), (True, 12.0)))
+    fast_fail = score(episodes((True, 9.0), (False, 30.0)))
+    slow_win = score(episodes((True, 20.0), (True, 22.0)))
+    fast_win = score(episodes((True, 12.0), (True, 12.0)))
     assert fast_fail == (0.5, -19.5) and fast_fail < slow_win < fast_win
     with pytest.raises(ValueError, match="episodes >= 1 and interval >= 1"):
         Validation(episodes=0, interval=10, seed=0)
@@ -107,20 +110,26 @@ def test_validation_ranks_success_first_then_convergence_time():
 
 
 def test_safe_success_counts_an_episode_only_if_nothing_crashed_in_it():
-    from inducenav.training.trainer import validation_score
+    from inducenav.training.trainer import validation_rates, validation_score
+
+    def score(records, criterion):
+        return validation_score(validation_rates(records), criterion)
 
     def episode(success, time, wall=0, agent=0):
         return {"success": success, "convergence_time": time, "crashes_wall": wall, "crashes_agent": agent}
 
     # converged, then an agent walked off its goal into a wall; converged cleanly; two agents collided and failed
     records = [episode(True, 9.0, wall=1), episode(True, 10.0), episode(False, 30.0, agent=2)]
-    assert validation_score(records, "success") == (pytest.approx(2 / 3), pytest.approx(-49 / 3))
-    assert validation_score(records, "safe_success") == (pytest.approx(1 / 3), pytest.approx(-49 / 3))
+    assert score(records, "success") == (pytest.approx(2 / 3), pytest.approx(-49 / 3))
+    assert score(records, "safe_success") == (pytest.approx(1 / 3), pytest.approx(-49 / 3))
+    assert validation_rates(records)["collisions_per_50_episodes"] == pytest.approx(50.0)  # 3 crashes in 3 episodes
     # the crash-free policy ranks above the faster one whose converged group later crashes, only by safe success
     crashing = [episode(True, 9.0, wall=1), episode(True, 9.0)]
     clean = [episode(True, 11.0), episode(True, 11.0)]
-    assert validation_score(crashing, "success") > validation_score(clean, "success")
-    assert validation_score(crashing, "safe_success") < validation_score(clean, "safe_success")
+    assert score(crashing, "success") > score(clean, "success")
+    assert score(crashing, "safe_success") < score(clean, "safe_success")
+    with pytest.raises(ValueError, match="criterion 'fastest' is not allowed"):
+        score(clean, "fastest")
 
 
 def test_validation_only_watches_training(smoke_run, tmp_path):

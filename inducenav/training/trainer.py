@@ -28,7 +28,7 @@ from torchrl.data import LazyTensorStorage, RandomSampler, SamplerWithoutReplace
 from tqdm.auto import tqdm
 
 from inducenav.envs import InduceNavEnv
-from inducenav.evaluation.metrics import COLLISION_WINDOW
+from inducenav.evaluation.metrics import COLLISION_WINDOW, column
 from inducenav.models.actor import ActorNetwork, flatten_observation, make_actor
 from inducenav.models.critic import POCACritic
 from inducenav.models.curiosity import ICM
@@ -102,20 +102,25 @@ class Validation:
             raise ValueError(f"validation criterion {self.criterion!r} is not allowed: one of {VALIDATION_CRITERIA}")
 
 
-def _crashes(record: dict[str, Any]) -> int:
-    return int(record["crashes_wall"]) + int(record["crashes_agent"])
+def validation_rates(records: Sequence[dict[str, Any]]) -> dict[str, float]:
+    """What validation logs of its episodes: success (the group converged), safe success (converged and
+    nothing crashed in the episode at any time), collisions per 50 episodes, mean convergence time."""
+    crashes = column(records, "crashes_wall") + column(records, "crashes_agent")
+    success = column(records, "success")
+    return {
+        "success_rate": float(success.mean()),
+        "safe_success_rate": float(((success > 0) & (crashes == 0)).mean()),
+        "collisions_per_50_episodes": COLLISION_WINDOW * float(crashes.mean()),
+        "convergence_time": float(column(records, "convergence_time").mean()),
+    }
 
 
-def validation_score(records: Sequence[dict[str, Any]], criterion: str = "success") -> tuple[float, float]:
-    """Episodes' rate of success (`criterion`: `VALIDATION_CRITERIA`), ties broken by their mean
-    convergence time (sooner is better; a failed episode counts its full length), as one comparable tuple."""
-    if criterion == "success":
-        rate = np.mean([r["success"] for r in records])
-    elif criterion == "safe_success":
-        rate = np.mean([bool(r["success"]) and _crashes(r) == 0 for r in records])
-    else:
+def validation_score(rates: dict[str, float], criterion: str = "success") -> tuple[float, float]:
+    """The rate `criterion` names (`VALIDATION_CRITERIA`), ties broken by the mean convergence time
+    (sooner is better; a failed episode counts its full length), as one comparable tuple."""
+    if criterion not in VALIDATION_CRITERIA:
         raise ValueError(f"validation criterion {criterion!r} is not allowed: one of {VALIDATION_CRITERIA}")
-    return float(rate), -float(np.mean([r["convergence_time"] for r in records]))
+    return rates[f"{criterion}_rate"], -rates["convergence_time"]
 
 
 class TrainingDivergedError(RuntimeError):
@@ -468,18 +473,13 @@ class POCATrainer:
             trajectories=0,
             threads=None,
         )
-        score = validation_score(log.records, validation.criterion)
+        rates = validation_rates(log.records)
+        score = validation_score(rates, validation.criterion)
         if score > tuple(stage_state.get("best_score") or ()):
             stage_state["best_score"], stage_state["best_iteration"] = list(score), stage_state["iterations"]
             best.save(stage_state["iterations"], force=True)
-        success = validation_score(log.records, "success")[0]
-        safe_success = validation_score(log.records, "safe_success")[0]
-        collisions = COLLISION_WINDOW * float(np.mean([_crashes(r) for r in log.records]))
         return {
-            "validation/success_rate": success,
-            "validation/safe_success_rate": safe_success,
-            "validation/collisions_per_50_episodes": collisions,
-            "validation/convergence_time": -score[1],
+            **{f"validation/{k}": v for k, v in rates.items()},
             "time/validation_s": time.perf_counter() - start,
         }
 
