@@ -15,12 +15,18 @@ its `protocol.deterministic_test`, the same seed). The choice is made on validat
 the test is on others, so the kept policy's test is not inflated by the choice; but a run tested
 that way is not the paper's protocol, which tests the last. `python -m inducenav.report RUN ...
 policy=best` builds the report across runs from these tests.
+
+    python benchmarks/best_policy.py runs/study/* --copy-to results/study
+
+puts each kept policy's test (metrics and figures, not the per-episode CSV) beside the study's copy of
+the run, `results/study/runs/<run>/test_best/`, as `benchmarks/paper_study.py --out` copies the rest.
 """
 
 from __future__ import annotations
 
 import argparse
 import json
+import shutil
 from collections.abc import Sequence
 from pathlib import Path
 
@@ -36,6 +42,22 @@ def best_test(run: Path) -> dict:
         policy, scenario, set_spawn, _ = load_policy(run / "stage2" / BEST_DIR)
         protocol_test(policy, load_run_config(run), scenario, set_spawn, run / BEST_TEST)
     return json.loads(path.read_text())
+
+
+COPIED = ("metrics.json", "figures")  # what is worth committing of a test folder: not episodes.csv or episode.gif
+
+
+def copy_best_test(run: Path, out: Path) -> Path:
+    """Copy `run`'s kept-policy test into `out/runs/<run name>/test_best/` (a study's `--out` layout)."""
+    target = out / "runs" / run.name / BEST_TEST
+    for rel in COPIED:
+        src = run / BEST_TEST / rel
+        if src.is_dir():
+            shutil.copytree(src, target / rel, dirs_exist_ok=True)
+        elif src.exists():
+            target.mkdir(parents=True, exist_ok=True)
+            shutil.copy2(src, target / rel)
+    return target
 
 
 def _cell(metrics: dict, key: str, scale: float = 1.0, digits: int = 2) -> str:
@@ -83,15 +105,26 @@ HEADER = (
 def main(argv: Sequence[str] | None = None) -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("runs", nargs="+", type=Path, help="run folders with stage2/best/ and test/")
+    parser.add_argument(
+        "--copy-to",
+        type=Path,
+        default=None,
+        help="a study's --out: copy each kept policy's test (metrics, figures) into OUT/runs/<run>/test_best/",
+    )
     args = parser.parse_args(argv)
     for run in args.runs:
         missing = [p for p in ("stage2/result.json", "test/metrics.json") if not (run / p).exists()]
         if missing or not has_checkpoint(run / "stage2" / BEST_DIR):
             what = ", ".join(missing) or f"checkpoint in stage2/{BEST_DIR}/ (stage 2 ran without validation)"
             raise SystemExit(f"{run}: not a finished run with a kept policy: no {what}")
+        if args.copy_to is not None and not (args.copy_to / "runs" / run.name).is_dir():
+            raise SystemExit(f"--copy-to {args.copy_to}: no runs/{run.name}/ there (the study's copy of {run})")
     print(HEADER)
     for run in args.runs:
         print(row(run), flush=True)
+    if args.copy_to is not None:
+        for run in args.runs:
+            print(f"copied to {copy_best_test(run, args.copy_to)}")
 
 
 if __name__ == "__main__":

@@ -371,3 +371,18 @@ def test_best_policy_benchmark_tests_the_kept_policy_as_the_protocol_tests(smoke
     (tmp_path / "old" / "stage2" / "result.json").write_text("{}")
     with pytest.raises(SystemExit, match=r"no test/metrics.json"):
         best_policy.main([str(tmp_path / "old")])
+
+
+def test_best_policy_copies_the_kept_test_beside_the_studys_copy_of_the_run(smoke_run, load_benchmark, tmp_path):
+    best_policy = load_benchmark("best_policy")
+    run_dir, _ = smoke_run
+    out = tmp_path / "study"
+    with pytest.raises(SystemExit, match=rf"--copy-to {out}: no runs/{run_dir.name}/"):
+        best_policy.main([str(run_dir), "--copy-to", str(out)])  # checked before any test is played
+    (out / "runs" / run_dir.name).mkdir(parents=True)
+    best_policy.main([str(run_dir), "--copy-to", str(out)])
+    copied = out / "runs" / run_dir.name / "test_best"
+    assert (copied / "metrics.json").read_bytes() == (run_dir / "test_best" / "metrics.json").read_bytes()
+    figures = sorted(p.name for p in (run_dir / "test_best" / "figures").iterdir())
+    assert figures and sorted(p.name for p in (copied / "figures").iterdir()) == figures
+    assert (run_dir / "test_best" / "episodes.csv").exists() and not (copied / "episodes.csv").exists()
