@@ -1,6 +1,7 @@
 """How fast the training loop could be on this machine: the update's matrix products, timed alone.
 
     python benchmarks/update_bound.py [--scenario s2_1] [--envs 64] [--precision auto] [--repeats 5]
+                                      [--profile 12]
 
 Why: the issue's speed target is 15,000 agent-steps/s of the whole loop at the paper's sizes, and
 `train_throughput.py` measures far less. This asks whether any implementation of the same update could
@@ -11,6 +12,10 @@ distinct product alone on fresh tensors of the same shapes and strides, best of 
 is what the update's matrix products alone cost on this machine, with no elementwise work, no
 optimiser, no Python: a lower bound on the update's time for these FLOPs. Added to the measured
 collection time it bounds the whole loop's agent-steps/s from above.
+
+`--profile ROWS` plays one more update under `torch.profiler` and prints where its CPU time goes: the
+matrix products' share, then the ROWS costliest other operators (what a faster implementation could
+still remove).
 """
 
 from __future__ import annotations
@@ -20,6 +25,7 @@ import time
 from collections import Counter
 
 import torch
+from torch.profiler import ProfilerActivity, profile
 from torch.utils._python_dispatch import TorchDispatchMode
 from torch.utils.flop_counter import FlopCounterMode
 
@@ -35,6 +41,8 @@ MATMULS = {
     torch.ops.aten.bmm.default,
     torch.ops.aten.baddbmm.default,
 }
+
+PROFILED_MATMULS = {f"aten::{op.__name__.split('.')[0]}" for op in MATMULS}  # their names in a profile
 
 Signature = tuple[str, tuple[tuple[tuple[int, ...], tuple[int, ...], str], ...], tuple[tuple[str, float], ...]]
 
@@ -74,6 +82,12 @@ def replay_seconds(signature: Signature, repeats: int) -> float:
     return best
 
 
+def self_cpu_seconds(averages) -> list[tuple[str, float]]:
+    """Each operator's own CPU seconds in a profile (`key_averages()`), costliest first; they sum to the whole."""
+    rows = [(event.key, event.self_cpu_time_total / 1e6) for event in averages if event.self_cpu_time_total > 0]
+    return sorted(rows, key=lambda row: -row[1])
+
+
 def peak_gflops(dtype: torch.dtype, size: int = 4096, repeats: int = 3) -> float:
     """This machine's rate on one large square product (the best case for a GEMM library)."""
     a, b = torch.randn(size, size, dtype=dtype), torch.randn(size, size, dtype=dtype)
@@ -92,6 +106,9 @@ def main() -> None:
     parser.add_argument("--envs", type=int, default=64)
     parser.add_argument("--precision", default="auto", choices=PRECISIONS)
     parser.add_argument("--repeats", type=int, default=5)
+    parser.add_argument(
+        "--profile", type=int, default=0, metavar="ROWS", help="profile one more update, print ROWS operators"
+    )
     args = parser.parse_args()
     frames_per_batch = 2048
     trainer = POCATrainer(
@@ -105,23 +122,31 @@ def main() -> None:
     )
 
     # Three iterations: the first warms up, the second's update is timed, the third's is recorded
-    # (the dispatch modes slow it down, so its own time is not used).
+    # (the dispatch modes slow it down, so its own time is not used); with --profile a fourth is profiled.
+    phases = iter(["warm-up", "timed", "recorded", "profiled"])
     timed: list[tuple[float, int, int]] = []
+    profiled: list[list[tuple[str, float]]] = []
     recorder, flops = MatmulRecorder(), FlopCounterMode(display=False)
     update = trainer._update
 
     def instrumented(batch, buffer, iteration, ended=None):
-        if len(timed) < 2:
-            start = time.perf_counter()
-            metrics = update(batch, buffer, iteration, ended)
-            alive = batch.get(("agents", "alive")).squeeze(-1)  # [envs, T, agents]
-            timed.append((time.perf_counter() - start, int(alive.sum()), alive.shape[-1]))
+        phase = next(phases)
+        if phase == "recorded":
+            with flops, recorder:
+                return update(batch, buffer, iteration, ended)
+        if phase == "profiled":
+            with profile(activities=[ProfilerActivity.CPU]) as prof:
+                metrics = update(batch, buffer, iteration, ended)
+            profiled.append(self_cpu_seconds(prof.key_averages()))
             return metrics
-        with flops, recorder:
-            return update(batch, buffer, iteration, ended)
+        start = time.perf_counter()
+        metrics = update(batch, buffer, iteration, ended)
+        alive = batch.get(("agents", "alive")).squeeze(-1)  # [envs, T, agents]
+        timed.append((time.perf_counter() - start, int(alive.sum()), alive.shape[-1]))
+        return metrics
 
     trainer._update = instrumented
-    trainer.fit(3 * frames_per_batch, progress=False)
+    trainer.fit((4 if args.profile else 3) * frames_per_batch, progress=False)
     update_s, agent_steps, n_agents = timed[1]
     collect_s = collection_seconds(trainer, args.envs)
 
@@ -178,6 +203,21 @@ def main() -> None:
     for seconds, count, (name, tensors, _) in rows[:5]:
         shapes = " x ".join("[" + ",".join(map(str, shape)) + "]" for shape, _, _ in tensors)
         print(f"  {seconds:6.3f} s  {count:5d}  {name} {shapes}")
+    if profiled:
+        print_profile(profiled[0], args.profile)
+
+
+def print_profile(rows: list[tuple[str, float]], shown: int) -> None:
+    """The profiled update's CPU time: the matrix products' share, then the costliest other operators."""
+    total = sum(seconds for _, seconds in rows)
+    products = sum(seconds for name, seconds in rows if name in PROFILED_MATMULS)
+    print()
+    print(
+        f"one more update under torch.profiler: {total:.2f} s of CPU time (the profiler's own cost included), "
+        f"{100 * products / total:.1f}% of it in the matrix products; the costliest other operators:"
+    )
+    for name, seconds in [row for row in rows if row[0] not in PROFILED_MATMULS][:shown]:
+        print(f"  {seconds:6.3f} s  {100 * seconds / total:5.1f}%  {name}")
 
 
 def collection_seconds(trainer: POCATrainer, num_envs: int) -> float:

@@ -50,3 +50,17 @@ def test_replay_runs_the_recorded_product(bound):
     for signature in recorder.calls:
         seconds = bound.replay_seconds(signature, repeats=2)
         assert 0.0 < seconds < 1.0 and math.isfinite(seconds)
+
+
+def test_a_profiles_operator_seconds_sum_to_its_whole_and_name_the_products(bound):
+    layer = torch.nn.Linear(64, 32)
+    x = torch.randn(128, 64, requires_grad=True)
+    with bound.profile(activities=[bound.ProfilerActivity.CPU]) as prof:
+        torch.nn.functional.silu(layer(x)).sum().backward()
+    rows = bound.self_cpu_seconds(prof.key_averages())
+    seconds = [s for _, s in rows]
+    assert seconds == sorted(seconds, reverse=True) and min(seconds) > 0
+    assert sum(seconds) == pytest.approx(prof.key_averages().self_cpu_time_total / 1e6)
+    names = {name for name, _ in rows}
+    assert {"aten::addmm", "aten::mm"} <= names & bound.PROFILED_MATMULS  # forward addmm, backward mm
+    assert "aten::silu" in names and "aten::silu" not in bound.PROFILED_MATMULS
