@@ -26,11 +26,11 @@ from __future__ import annotations
 
 import argparse
 import json
-import shutil
 from collections.abc import Sequence
 from pathlib import Path
 
 from inducenav.experiment import BEST_DIR, has_checkpoint, load_policy, load_run_config, protocol_test
+from inducenav.report import COMMITTED_RUN_PARTS, copy_run_parts
 from inducenav.report import KEPT_POLICY_TEST_DIR as BEST_TEST
 from inducenav.training.config import VALIDATION_CRITERIA
 
@@ -44,20 +44,11 @@ def best_test(run: Path) -> dict:
     return json.loads(path.read_text())
 
 
-COPIED = ("metrics.json", "figures")  # what is worth committing of a test folder: not episodes.csv or episode.gif
-
-
 def copy_best_test(run: Path, out: Path) -> Path:
-    """Copy `run`'s kept-policy test into `out/runs/<run name>/test_best/` (a study's `--out` layout)."""
-    target = out / "runs" / run.name / BEST_TEST
-    for rel in COPIED:
-        src = run / BEST_TEST / rel
-        if src.is_dir():
-            shutil.copytree(src, target / rel, dirs_exist_ok=True)
-        elif src.exists():
-            target.mkdir(parents=True, exist_ok=True)
-            shutil.copy2(src, target / rel)
-    return target
+    """Copy `run`'s kept-policy test into `out/runs/<run name>/test_best/` (a study's `--out` layout): the
+    committed parts of it (`COMMITTED_RUN_PARTS`, the same a study copies), not its CSV or GIF."""
+    copy_run_parts(run, out / "runs" / run.name, [p for p in COMMITTED_RUN_PARTS if p.startswith(f"{BEST_TEST}/")])
+    return out / "runs" / run.name / BEST_TEST
 
 
 def _cell(metrics: dict, key: str, scale: float = 1.0, digits: int = 2) -> str:

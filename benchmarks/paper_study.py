@@ -16,7 +16,8 @@ the study at once, naming the run. A run folder with test results is skipped, on
 resumed, so a killed study continues where it stopped when rerun.
 
 Into `--out` it copies what is worth committing (no checkpoints): each run's `config.yaml`,
-`meta.json`, stage results, training log (CSV), `test/metrics.json` and the test figures;
+`meta.json`, stage results, training log (CSV), `test/metrics.json` and the test figures (and the
+kept policy's, where `benchmarks/best_policy.py` tested it: `inducenav.report.COMMITTED_RUN_PARTS`);
 `study.json` (each invocation's command, commit and machine, and each run's commit, CPU, precision,
 overrides and wall time); then `python -m inducenav.report` writes `report/` there (tables, figures,
 curves).
@@ -28,7 +29,6 @@ import argparse
 import json
 import os
 import platform
-import shutil
 import subprocess
 import sys
 import time
@@ -38,6 +38,7 @@ from pathlib import Path
 import yaml
 
 from inducenav.hardware import cpu_model
+from inducenav.report import copy_run_parts
 
 REPO = Path(__file__).resolve().parents[1]
 
@@ -93,13 +94,6 @@ def load_plan(path: Path) -> Plan:
             raise SystemExit(f"{key}.overrides={overrides!r}: a list of Hydra overrides such as 'imitation=off'")
         experiments[name] = Planned(seeds, tuple(overrides))
     return Plan(experiments, budget)
-
-
-#: What is copied from a run folder into the results (relative paths; missing ones are skipped).
-KEPT = (
-    "config.yaml", "meta.json", "stage1/result.json", "stage2/result.json",
-    "test/metrics.json", "test/figures", "logs/csv",
-)  # fmt: skip
 
 
 def planned_runs(plan: Plan, only: set[str] | None, seeds: list[int] | None) -> list[tuple[str, int]]:
@@ -183,17 +177,6 @@ def run_overrides(run_dir: Path) -> list[str] | None:
     return yaml.safe_load(path.read_text()) if path.exists() else None
 
 
-def copy_results(run_dir: Path, out: Path) -> None:
-    target = out / "runs" / run_dir.name
-    for rel in KEPT:
-        src = run_dir / rel
-        if src.is_dir():
-            shutil.copytree(src, target / rel, dirs_exist_ok=True)
-        elif src.exists():
-            (target / rel).parent.mkdir(parents=True, exist_ok=True)
-            shutil.copy2(src, target / rel)
-
-
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--plan", type=Path, default=DEFAULT_PLAN, help="a plan file (default: the study issue's)")
@@ -257,7 +240,7 @@ def main() -> None:
                 **ran_on,
                 "finished": time.strftime("%Y-%m-%d %H:%M:%S"),
             }
-        copy_results(Path(record["run_dir"]), out)
+        copy_run_parts(Path(record["run_dir"]), out / "runs" / Path(record["run_dir"]).name)
         study_file.write_text(json.dumps(study, indent=2))
     # Paths relative to the repository where they can be: the report is committed with them.
     runs_dir, report_dir = (os.path.relpath(p, REPO) for p in (out / "runs", out / "report"))

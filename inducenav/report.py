@@ -25,6 +25,7 @@ from __future__ import annotations
 
 import json
 import math
+import shutil
 import sys
 from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass, field
@@ -52,6 +53,26 @@ from inducenav.sim.scenario import ScenarioError, available_scenarios, load_scen
 TEST_METRICS = Path("test") / "metrics.json"
 #: Where `benchmarks/best_policy.py` writes the test of stage 2's kept policy (the one its validation chose).
 KEPT_POLICY_TEST_DIR = "test_best"
+#: What of a run folder is committed with its results (relative paths; missing ones are skipped): what the
+#: report reads and the figures, not checkpoints, per-episode CSVs or GIFs.
+COMMITTED_RUN_PARTS = (
+    "config.yaml", "meta.json", "stage1/result.json", "stage2/result.json",
+    "test/metrics.json", "test/figures", "logs/csv",
+    f"{KEPT_POLICY_TEST_DIR}/metrics.json", f"{KEPT_POLICY_TEST_DIR}/figures",
+)  # fmt: skip
+
+
+def copy_run_parts(run_dir: Path, target: Path, parts: Sequence[str] = COMMITTED_RUN_PARTS) -> None:
+    """Copy `parts` of `run_dir` into `target` (a results folder's copy of the run), skipping missing ones."""
+    for rel in parts:
+        src = run_dir / rel
+        if src.is_dir():
+            shutil.copytree(src, target / rel, dirs_exist_ok=True)
+        elif src.exists():
+            (target / rel).parent.mkdir(parents=True, exist_ok=True)
+            shutil.copy2(src, target / rel)
+
+
 #: Which test a report reads: the protocol's (`test/`, the last policy unless the run set
 #: `protocol.test_policy=best`) or that of stage 2's kept policy.
 POLICIES = ("last", "best")
