@@ -8,7 +8,8 @@
 Loads the policy, its scenario and the set-spawn env config with
 `inducenav.experiment.load_policy`, runs the episodes batched (stochastic actions by default,
 as in the paper's inference), writes `episodes.csv`, `metrics.json`, `figures/*.png` and
-`episode.gif` to `<run dir>/test/` (or `out=`), and prints a summary table.
+`episode.gif` to `<run dir>/test/` (or `out=`), and prints a summary table. It does not overwrite a
+test that is there already (the protocol's, say, when the path is `stage2/best`): give `out=`.
 
 `inducement=false` tests an inducement policy with its voice reminder masked, as the no-inducement
 ablation masks it: whether what it learned depends on its calls (the policy is the same; only the
@@ -26,14 +27,22 @@ from pathlib import Path
 
 from tensordict import TensorDictBase
 
-from inducenav.evaluation.cli import UsageError, agent_list, nonnegative_int, parse_args, parse_bool, positive_int
+from inducenav.evaluation.cli import (
+    UsageError,
+    agent_list,
+    directory,
+    nonnegative_int,
+    parse_args,
+    parse_bool,
+    positive_int,
+)
 from inducenav.sim import INDUCE_BRANCH
 
 OPTIONS = {
     "episodes": (positive_int, "number of episodes, default 1000"),
     "deterministic": (parse_bool, "true|false, default false (sampled actions)"),
     "seed": (int, "integer, default 0"),
-    "out": (str, "output directory, default <run dir>/test"),
+    "out": (directory, "output directory, default <run dir>/test unless it holds a test already"),
     "num_envs": (positive_int, "environments stepped together, default 250"),
     "trajectories": (nonnegative_int, "episodes whose paths are drawn, default 20"),
     "gif": (parse_bool, "true|false, default true"),
@@ -95,7 +104,14 @@ def main(argv: Sequence[str] | None = None) -> int:
             print(f"error: mute={bad[0]} is not an agent of {n_agents} (allowed: 0-{n_agents - 1})", file=sys.stderr)
             return 2
         policy = silenced(policy, opts["mute"])
-    out = Path(opts.get("out") or Path(run_dir) / "test")
+    out = Path(opts["out"]) if "out" in opts else Path(run_dir) / "test"
+    if "out" not in opts and (out / "metrics.json").exists():
+        print(
+            f"error: {out / 'metrics.json'} exists (the run's test); give out=<dir> to write this evaluation "
+            "elsewhere (benchmarks/best_policy.py tests stage2/best into test_best/ with the protocol's own test)",
+            file=sys.stderr,
+        )
+        return 2
     metrics = evaluate(
         policy,
         scenario,

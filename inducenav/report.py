@@ -35,7 +35,7 @@ from typing import Any
 import numpy as np
 import yaml
 
-from inducenav.evaluation.cli import UsageError, parse_args
+from inducenav.evaluation.cli import UsageError, directory, parse_args
 from inducenav.evaluation.findings import check_findings
 from inducenav.evaluation.paper_results import (
     COMPARED,
@@ -780,7 +780,7 @@ def build_report(paths: Sequence[str | Path], out: str | Path, policy: str = "la
 
 
 OPTIONS = {
-    "out": (str, "output directory, default ./report"),
+    "out": (directory, "output directory, default ./report"),
     "policy": (str, "the test read per run: last (the protocol's test/, default) or best (stage 2's kept policy)"),
 }
 USAGE = "usage: python -m inducenav.report <run dirs or parent dirs...> [out=DIR] [policy=last|best]"

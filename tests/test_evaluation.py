@@ -242,6 +242,14 @@ def test_the_cli_evaluates_a_run_into_its_test_folder(tmp_path, monkeypatch, cap
     assert saved["voice_reminders_target"]["mean"] == 1.0  # 2 s allow one reminder
     assert not (tmp_path / "test" / "episode.gif").exists()
     assert "success rate" in capsys.readouterr().out
+    # A second evaluation does not overwrite the test that is there (the protocol's, say) unless out= is given.
+    before = (tmp_path / "test" / "metrics.json").read_bytes()
+    assert main([str(tmp_path), "episodes=2", "gif=false"]) == 2
+    err = capsys.readouterr().err
+    assert f"{tmp_path / 'test' / 'metrics.json'} exists" in err and "out=<dir>" in err
+    assert (tmp_path / "test" / "metrics.json").read_bytes() == before
+    assert main([str(tmp_path), "out=", "episodes=2"]) == 2
+    assert "bad value for out: ''" in capsys.readouterr().err
     assert main([str(tmp_path), f"out={tmp_path / 'elsewhere'}", "episodes=2", "gif=false"]) == 0
     assert (tmp_path / "elsewhere" / "episodes.csv").is_file()
     # inducement=false: the same policy, its voice choice masked (it presses it at every step).

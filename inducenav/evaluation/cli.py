@@ -41,6 +41,13 @@ def agent_list(text: str) -> tuple[int, ...]:
     return agents
 
 
+def directory(text: str) -> str:
+    """A folder to write into: any path but an empty one (which would mean the working directory)."""
+    if not text.strip():
+        raise ValueError("expected a folder")
+    return text
+
+
 def parse_args(
     argv: Sequence[str], options: Mapping[str, tuple[Callable[[str], Any], str]]
 ) -> tuple[list[str], dict[str, Any]]:
