@@ -127,6 +127,11 @@ def test_an_unknown_group_option_fails():
     "override,error,match",
     [
         ("env.dt=-0.1", ConfigError, "env.dt=-0.1"),
+        (
+            "env.inducement.cooldown=1.5",
+            ConfigError,
+            r"inducement.cooldown=1.5 is not allowed: must be >= inducement.duration \(2.0\)",
+        ),
         ("env.rewards.progress_distance=manhattan", ConfigError, "env.rewards.progress_distance='manhattan'"),
         ("env.rewards.inducee_separation_per_metre=-0.1", ConfigError, "env.rewards.inducee_separation_per_metre=-0.1"),
         ("algo.minibatch_size=4096", ConfigError, "algo.minibatch_size=4096"),

@@ -166,7 +166,13 @@ class SimConfig:
             value = getattr(ind, key)
             need(value >= 0, f"inducement.{key}", value, "must be >= 0")
         need(ind.duration >= self.dt, "inducement.duration", ind.duration, f"must be >= dt ({self.dt})")
-        need(ind.cooldown >= 0, "inducement.cooldown", ind.cooldown, "must be >= 0")
+        need(
+            ind.cooldown >= ind.duration,
+            "inducement.cooldown",
+            ind.cooldown,
+            f"must be >= inducement.duration ({ind.duration}): an agent holds one event at a time, and a press "
+            "before its event ends would replace it unjudged",
+        )
         need(ind.max_uses >= 0, "inducement.max_uses", ind.max_uses, "must be >= 0")
         max_step_move = self.agent.forward_speed * self.dt / self.substeps
         need(

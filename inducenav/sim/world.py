@@ -109,7 +109,7 @@ class World:
         self.crashed = np.zeros((B, N), dtype=bool)
         self.t = np.zeros(B, dtype=np.int64)
         self.episode_limit = np.full(B, self.max_steps, dtype=np.int64)  # steps; shorter only when staggered
-        # Inducement: one event slot per inducer (the cooldown outlasts an event).
+        # Inducement: one event slot per inducer (the cooldown outlasts an event: SimConfig.validate).
         self.event_steps_left = np.zeros((B, N), dtype=np.int64)
         self.event_recipients = np.zeros((B, N, N), dtype=bool)
         self.event_start_goal_dist = np.zeros((B, N))
