@@ -151,6 +151,7 @@ def test_an_unknown_group_option_fails():
         ("model.critic.num_heads=3", ConfigError, "num_heads"),
         ("model.actor.voice_prior=1.0", ConfigError, "model.actor.voice_prior=1.0"),
         ("curiosity.gamma=1.5", ConfigError, "curiosity.gamma"),
+        ("curiosity.learning_rate_schedule=linear", ConfigError, "curiosity.learning_rate_schedule='linear'"),
         ("device=tpu", ConfigError, "device='tpu'"),
         ("scenario.path=/nonexistent/room.yaml", ScenarioError, "room.yaml"),
     ],

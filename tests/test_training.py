@@ -16,6 +16,7 @@ TWO_GOALS = room([((-0.5, 0.0, 0.0), (0.5, 0.0)), ((-0.5, 3.0, 0.0), (0.5, 3.0))
 
 
 def tiny_trainer(curiosity="off", seed=0, frames_per_batch=256, **algo):
+    """A trainer on TWO_GOALS; `curiosity` is a `conf/curiosity/` name or a `CuriosityConfig`."""
     return POCATrainer(
         TWO_GOALS,
         SimConfig.default(episode_length=4.0, inducement={"enabled": False}),
@@ -24,7 +25,7 @@ def tiny_trainer(curiosity="off", seed=0, frames_per_batch=256, **algo):
             actor={"hidden_units": 32, "num_layers": 2, "hyper_units": 8},
             critic={"hidden_units": 32, "num_layers": 1},
         ),
-        curiosity_config(curiosity),
+        curiosity_config(curiosity) if isinstance(curiosity, str) else curiosity,
         num_envs=8,
         seed=seed,
     )
@@ -271,3 +272,27 @@ def test_a_staggered_run_resumes_to_the_bit_without_staggering_again(tmp_path):
     unstaggered = tiny_trainer(seed=6)
     unstaggered.fit(256 * 4, progress=False)
     assert unstaggered.counters["episodes"] == 3 * 8
+
+
+def test_curiosity_keeps_its_learning_rate_when_asked_and_follows_the_schedule_by_default(tmp_path):
+    """ML-Agents' curiosity provider has its own Adam at a constant rate; by default (`follow`, every run
+    in results/) the ICM shares the policy's decaying rate."""
+
+    def trainer_with(schedule):
+        return tiny_trainer(curiosity_config("on", learning_rate_schedule=schedule), seed=5, learning_rate=1e-3)
+
+    follow, constant = trainer_with("follow"), trainer_with("constant")
+    assert len(follow.optimizer.param_groups) == 1 and len(constant.optimizer.param_groups) == 2
+    follow.fit(512, checkpoint_dir=tmp_path / "follow", checkpoint_interval=1, progress=False)
+    constant.fit(512, progress=False)
+    for trainer in (follow, constant):
+        trainer.apply_schedules(trainer.schedules(512), 384)  # three quarters of the way: 2.5e-4
+    assert follow.optimizer.param_groups[0]["lr"] == pytest.approx(2.5e-4)
+    policy_group, icm_group = constant.optimizer.param_groups
+    assert policy_group["lr"] == pytest.approx(2.5e-4) and icm_group["lr"] == 1e-3
+    assert {id(p) for p in icm_group["params"]} == {id(p) for p in constant.icm.parameters()}
+    # The two layouts' checkpoints do not mix, and the error says why.
+    with pytest.raises(ConfigError, match="curiosity.learning_rate_schedule"):
+        constant.load(tmp_path / "follow")
+    with pytest.raises(ConfigError, match=r"curiosity.learning_rate_schedule='sometimes' is not allowed"):
+        curiosity_config("on", learning_rate_schedule="sometimes")

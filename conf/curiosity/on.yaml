@@ -7,3 +7,4 @@ num_layers: 2
 model_units: 256
 forward_weight: 0.2
 loss_multiplier: 10.0
+learning_rate_schedule: follow   # [A] follow: the ICM learns at the policy's scheduled rate (algo.learning_rate_schedule) | constant: at algo.learning_rate throughout, as ML-Agents' curiosity provider

@@ -126,6 +126,9 @@ class ModelConfig:
             )
 
 
+CURIOSITY_LR_SCHEDULES = ("follow", "constant")
+
+
 @dataclasses.dataclass
 class CuriosityConfig:
     enabled: bool
@@ -136,8 +139,17 @@ class CuriosityConfig:
     model_units: int
     forward_weight: float
     loss_multiplier: float
+    # follow: the ICM learns at the policy's scheduled rate (algo.learning_rate_schedule), as every run in
+    # results/ did; constant: at algo.learning_rate throughout, as ML-Agents' curiosity provider's own Adam.
+    # A default, so run configs saved before the key existed load as they ran.
+    learning_rate_schedule: str = "follow"
 
     def validate(self) -> None:
+        if self.learning_rate_schedule not in CURIOSITY_LR_SCHEDULES:
+            raise ConfigError(
+                f"curiosity.learning_rate_schedule={self.learning_rate_schedule!r} is not allowed: "
+                f"one of {CURIOSITY_LR_SCHEDULES}"
+            )
         if self.enabled and self.strength <= 0:
             raise ConfigError(f"curiosity.strength={self.strength!r} must be > 0 when curiosity is enabled")
         if not 0.0 <= self.gamma <= 1.0:

@@ -22,7 +22,7 @@ from typing import Any
 import numpy as np
 import torch
 from tensordict import TensorDictBase
-from torchrl.checkpoint import Checkpoint, GlobalRNGState, RunCheckpointer, resolve_checkpoint_path
+from torchrl.checkpoint import Checkpoint, CheckpointError, GlobalRNGState, RunCheckpointer, resolve_checkpoint_path
 from torchrl.collectors import Collector
 from torchrl.data import LazyTensorStorage, RandomSampler, SamplerWithoutReplacement, TensorDictReplayBuffer
 from tqdm.auto import tqdm
@@ -253,10 +253,14 @@ class POCATrainer:
         self.demonstrations, self.bc_loss, self.demo_buffer = None, None, None
         if self.imitation is not None:
             self._prepare_imitation(self.imitation)
-        params = list(self.actor_network.parameters()) + list(self.value_model.parameters())
-        if self.icm is not None:
-            params += list(self.icm.parameters())
-        self.optimizer = torch.optim.Adam(params, lr=algo.learning_rate)
+        # One Adam. The ICM's parameters join the policy's group and its schedule (`follow`), or, as
+        # ML-Agents' curiosity provider with its own Adam, keep a group of their own at a constant rate.
+        groups = [{"params": list(self.actor_network.parameters()) + list(self.value_model.parameters())}]
+        if self.icm is not None and curiosity.learning_rate_schedule == "constant":
+            groups.append({"params": list(self.icm.parameters()), "constant_lr": True})
+        elif self.icm is not None:
+            groups[0]["params"] += list(self.icm.parameters())
+        self.optimizer = torch.optim.Adam(groups, lr=algo.learning_rate)
         self.counters = {"frames": 0, "agent_steps": 0, "iterations": 0, "updates": 0, "episodes": 0}
 
     # ------------------------------------------------------------------ pieces
@@ -326,7 +330,16 @@ class POCATrainer:
         resolved = resolve_checkpoint_path(path)
         checkpoint = self.checkpoint()
         components = set(self.modules()) | {"optimizer", "counters"} | ({"rng"} if rng else set())
-        checkpoint.load(resolved, components=components)
+        try:
+            checkpoint.load(resolved, components=components)
+        except (ValueError, CheckpointError) as err:  # torchrl wraps torch's ValueError
+            if "parameter group" not in str(err):
+                raise
+            raise ConfigError(
+                f"{resolved}: its optimiser has another number of parameter groups than this run's "
+                f"({len(self.optimizer.param_groups)}): it was saved with another "
+                f"curiosity.learning_rate_schedule (this run: {self.curiosity_config.learning_rate_schedule!r})"
+            ) from err
         return resolved
 
     def schedules(self, total_frames: int) -> dict[str, Schedule]:
@@ -340,7 +353,8 @@ class POCATrainer:
     def apply_schedules(self, schedules: dict[str, Schedule], frames: int) -> dict[str, float]:
         values = {name: s(frames) for name, s in schedules.items()}
         for group in self.optimizer.param_groups:
-            group["lr"] = values["learning_rate"]
+            if not group.get("constant_lr", False):
+                group["lr"] = values["learning_rate"]
         self.loss.set_schedules(values["clip_epsilon"], values["entropy_coeff"])
         if self.bc_loss is not None:
             values["bc_strength"] = self.bc_strength(self.counters["frames"])
