@@ -333,11 +333,11 @@ class POCATrainer:
         try:
             checkpoint.load(resolved, components=components)
         except (ValueError, CheckpointError) as err:  # torchrl wraps torch's ValueError
-            if "parameter group" not in str(err):
+            if "different number of parameter groups" not in str(err):
                 raise
             raise ConfigError(
                 f"{resolved}: its optimiser has another number of parameter groups than this run's "
-                f"({len(self.optimizer.param_groups)}): it was saved with another "
+                f"({len(self.optimizer.param_groups)}): it was saved with curiosity off or with another "
                 f"curiosity.learning_rate_schedule (this run: {self.curiosity_config.learning_rate_schedule!r})"
             ) from err
         return resolved
