@@ -362,6 +362,8 @@ def test_best_policy_benchmark_tests_the_kept_policy_as_the_protocol_tests(smoke
     kept = json.loads((run_dir / "test_best" / "metrics.json").read_text())
     last = json.loads((run_dir / "test" / "metrics.json").read_text())
     assert (kept["episodes"], kept["seed"], kept["deterministic"]) == (last["episodes"], 5 + TEST_SEED_OFFSET, False)
+    assert kept["tested_policy"]["policy"] == "best" and kept["tested_policy"]["checkpoint"].startswith("stage2/best/")
+    assert last["tested_policy"]["policy"] == "last"
     best = json.loads((run_dir / "stage2" / "result.json").read_text())["metrics"]
     cells = [c.strip() for c in out[-1].strip("|").split("|")]
     assert cells[:2] == [run_dir.name, f"{best['best/iteration']:.0f}"]
