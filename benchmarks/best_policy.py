@@ -31,7 +31,6 @@ from pathlib import Path
 
 from torchrl.checkpoint import resolve_checkpoint_path
 
-from inducenav.evaluation.metrics import write_metrics
 from inducenav.experiment import BEST_DIR, has_checkpoint, load_policy, load_run_config, protocol_test
 from inducenav.report import COMMITTED_RUN_PARTS, copy_run_parts
 from inducenav.report import KEPT_POLICY_TEST_DIR as BEST_TEST
@@ -42,11 +41,19 @@ def best_test(run: Path) -> dict:
     """The kept policy's test metrics of `run`, evaluated (and saved under `test_best/`) if missing."""
     path = run / BEST_TEST / "metrics.json"
     if not path.exists():
-        policy, scenario, set_spawn, _ = load_policy(run / "stage2" / BEST_DIR)
-        metrics = protocol_test(policy, load_run_config(run), scenario, set_spawn, run / BEST_TEST)
-        # Which weights the numbers are of, as the protocol's own test records it (`protocol.test_policy`).
-        checkpoint = resolve_checkpoint_path(run / "stage2" / BEST_DIR).resolve().relative_to(run.resolve())
-        write_metrics(metrics | {"tested_policy": {"policy": "best", "checkpoint": str(checkpoint)}}, path)
+        kept = run / "stage2" / BEST_DIR
+        policy, scenario, set_spawn, _ = load_policy(kept)
+        checkpoint = resolve_checkpoint_path(kept)
+        protocol_test(
+            policy,
+            load_run_config(run),
+            scenario,
+            set_spawn,
+            run / BEST_TEST,
+            tested="best",
+            checkpoint=checkpoint,
+            run_dir=run,
+        )
     return json.loads(path.read_text())
 
 

@@ -208,12 +208,17 @@ def lock_run_dir(run_dir: Path) -> TextIO:
     return handle
 
 
-def protocol_test(policy, cfg: DictConfig, scenario, set_spawn, out_dir: Path) -> dict[str, Any]:
+def protocol_test(
+    policy, cfg: DictConfig, scenario, set_spawn, out_dir: Path, *, tested: str, checkpoint: Path | None, run_dir: Path
+) -> dict[str, Any]:
     """The protocol's test of `policy` into `out_dir`: the run's `budget.test_episodes` set-spawn
-    episodes, sampled or deterministic as its `protocol.deterministic_test`, from its test seed."""
+    episodes, sampled or deterministic as its `protocol.deterministic_test`, from its test seed.
+    `metrics.json` also says which weights the numbers are of (`tested_policy`): `tested` (last or
+    best) and the `checkpoint` they were loaded from, relative to `run_dir`."""
     from inducenav.evaluation import evaluate
+    from inducenav.evaluation.metrics import write_metrics
 
-    return evaluate(
+    metrics = evaluate(
         policy,
         scenario,
         set_spawn,
@@ -222,6 +227,12 @@ def protocol_test(policy, cfg: DictConfig, scenario, set_spawn, out_dir: Path) -
         deterministic=cfg.protocol.deterministic_test,
         seed=cfg.seed + TEST_SEED_OFFSET,
     )
+    metrics["tested_policy"] = {
+        "policy": tested,
+        "checkpoint": None if checkpoint is None else _relative_to(Path(checkpoint), run_dir),
+    }
+    write_metrics(metrics, out_dir / "metrics.json")
+    return metrics
 
 
 def run_experiment(cfg: DictConfig, run_dir: str | Path) -> float:
@@ -329,14 +340,18 @@ def _run_protocol(cfg: DictConfig, run_dir: Path, trainer, objs: dict, init: Pat
             else:
                 tested = trainer.load(last_checkpoints) if last_checkpoints is not None else None
             from inducenav.evaluation import format_summary
-            from inducenav.evaluation.metrics import write_metrics
 
-            metrics = protocol_test(trainer.policy, cfg, objs["scenario"], set_spawn, test_dir)
+            metrics = protocol_test(
+                trainer.policy,
+                cfg,
+                objs["scenario"],
+                set_spawn,
+                test_dir,
+                tested=protocol.test_policy,
+                checkpoint=tested,
+                run_dir=run_dir,
+            )
             print(format_summary(metrics))
-            # Which weights the numbers are of: the end of training, or the ones stage 2's validation kept.
-            checkpoint = None if tested is None else _relative_to(Path(tested), run_dir)
-            metrics["tested_policy"] = {"policy": protocol.test_policy, "checkpoint": checkpoint}
-            write_metrics(metrics, test_dir / "metrics.json")
             for logger in trainer.loggers:
                 for key in ("success_rate", "convergence_time", "collisions_per_50_episodes", "voice_reminders_target"):
                     if isinstance(metrics.get(key), dict) and metrics[key].get("mean") is not None:
