@@ -155,6 +155,34 @@ def test_nan_stops_the_run_naming_the_term_and_keeps_the_last_good_checkpoint(tm
     assert all(torch.isfinite(p).all() for p in good.value_model.parameters())
 
 
+@pytest.mark.parametrize("max_grad_norm", [0.0, 0.5])
+def test_an_infinite_gradient_stops_the_run_naming_the_parameter(max_grad_norm):
+    """The losses stay finite; one parameter's gradient is made infinite by a hook. The run must stop
+    before the optimiser steps, naming that parameter (found after the total norm turns non-finite)."""
+    trainer = tiny_trainer(seed=3, max_grad_norm=max_grad_norm)
+    target = trainer.value_model.critic.value_heads[0].weight
+    target.register_hook(lambda grad: torch.full_like(grad, float("inf")))
+    before = [p.detach().clone() for p in trainer.value_model.parameters()]
+    named = r"gradient of value_model\.critic\.value_heads\.0\.weight is not finite"
+    with pytest.raises(TrainingDivergedError, match=named):
+        trainer.fit(256, progress=False)
+    assert all(torch.equal(a, b) for a, b in zip(before, trainer.value_model.parameters(), strict=True))
+
+
+def test_clipping_scales_the_gradients_to_max_grad_norm():
+    """With `max_grad_norm`, the trainer's check clips exactly as `clip_grad_norm_` does."""
+    trainer = tiny_trainer(seed=3)
+    params = [p for g in trainer.optimizer.param_groups for p in g["params"]]
+    reference = [torch.nn.Parameter(p.detach().clone()) for p in params]
+    for i, (p, q) in enumerate(zip(params, reference, strict=True)):
+        p.grad = torch.full_like(p, float(i + 1))
+        q.grad = p.grad.clone()
+    torch.nn.utils.clip_grad_norm_(reference, 1e-3)
+    trainer._check_gradients(0, 1e-3)
+    assert all(torch.equal(p.grad, q.grad) for p, q in zip(params, reference, strict=True))
+    assert float(torch.nn.utils.get_total_norm([p.grad for p in params])) == pytest.approx(1e-3, rel=1e-4)
+
+
 def test_bad_algo_values_are_rejected_before_training():
     with pytest.raises(ValueError, match="minibatch_size"):
         tiny_trainer(frames_per_batch=32)

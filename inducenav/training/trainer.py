@@ -591,7 +591,20 @@ class POCATrainer:
                     "the run stops and its last checkpoint is kept"
                 )
 
-    def _check_gradients(self, iteration: int) -> None:
+    def _check_gradients(self, iteration: int, max_grad_norm: float = 0.0) -> None:
+        """Stop on a non-finite gradient, then clip to `max_grad_norm` (0: no clipping).
+
+        One norm over every gradient finds it (a non-finite gradient makes the norm non-finite); only
+        then are the parameters searched one by one, to name it (a norm that overflows from finite
+        gradients passes). The clipping reuses that norm, as `clip_grad_norm_` would compute it."""
+        params = [p for g in self.optimizer.param_groups for p in g["params"] if p.grad is not None]
+        norm = torch.nn.utils.get_total_norm([p.grad for p in params])
+        if not torch.isfinite(norm):
+            self._name_nonfinite_gradient(iteration)
+        if max_grad_norm > 0:
+            torch.nn.utils.clip_grads_with_norm_(params, max_grad_norm, norm)
+
+    def _name_nonfinite_gradient(self, iteration: int) -> None:
         for owner, module in self.modules().items():
             for name, p in module.named_parameters():
                 if p.grad is not None and not torch.isfinite(p.grad).all():
