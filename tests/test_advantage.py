@@ -92,6 +92,26 @@ def test_time_limit_bootstraps_and_group_termination_does_not():
     torch.testing.assert_close(g[0, :, 0], torch.tensor([1.175, 0.5]))
 
 
+def test_a_time_horizon_cuts_the_returns_and_bootstraps_each_piece():
+    # One agent, four steps, rewards 0.5, V(s_{t+1}) = 1, 2, 3, 4; a second environment with other
+    # numbers must be cut on its own. Cut every 2 steps: G1 = 0.5 + 0.9*2 = 2.3,
+    # G0 = 0.5 + 0.9*(0.5*1 + 0.5*2.3) = 1.985; G3 = 0.5 + 0.9*4 = 4.1, G2 = 0.5 + 0.9*(0.5*3 + 0.5*4.1) = 3.695.
+    reward = torch.tensor([[0.5] * 4, [1.0, -1.0, 2.0, 0.0]])[..., None]
+    next_value = torch.tensor([[1.0, 2.0, 3.0, 4.0], [0.5, 1.5, -2.0, 1.0]])[..., None]
+    never = torch.zeros_like(reward, dtype=torch.bool)
+    cut = lambda_returns(reward, next_value, never, never, GAMMA, LMBDA, horizon=2)
+    torch.testing.assert_close(cut[0, :, 0], torch.tensor([1.985, 2.3, 3.695, 4.1]))
+    for half in (slice(0, 2), slice(2, 4)):
+        piece = lambda_returns(reward[:, half], next_value[:, half], never[:, half], never[:, half], GAMMA, LMBDA)
+        torch.testing.assert_close(cut[:, half], piece)
+    # Uncut, G1 leans on G2: 0.5 + 0.9*(0.5*2 + 0.5*3.695) = 3.06275.
+    whole = lambda_returns(reward, next_value, never, never, GAMMA, LMBDA)
+    torch.testing.assert_close(whole[0, 1, 0], torch.tensor(3.06275))
+    assert torch.equal(lambda_returns(reward, next_value, never, never, GAMMA, LMBDA, horizon=4), whole)
+    with pytest.raises(ValueError, match="horizon 3 must be a positive divisor of the batch's 4 steps"):
+        lambda_returns(reward, next_value, never, never, GAMMA, LMBDA, horizon=3)
+
+
 def test_poca_advantage_module_end_to_end():
     alive = torch.tensor([[True, True], [True, True], [True, False]])
     next_alive = torch.tensor([[True, True], [True, False], [True, False]])

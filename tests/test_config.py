@@ -136,6 +136,8 @@ def test_an_unknown_group_option_fails():
         ("env.rewards.inducee_separation_per_metre=-0.1", ConfigError, "env.rewards.inducee_separation_per_metre=-0.1"),
         ("algo.minibatch_size=4096", ConfigError, "algo.minibatch_size=4096"),
         ("algo.frames_per_batch=1000", ConfigError, "algo.frames_per_batch=1000"),
+        ("algo.time_horizon=64", ConfigError, r"algo.time_horizon=64 must divide .* = 2048 / 64 = 32"),
+        ("algo.time_horizon=-1", ConfigError, r"algo.time_horizon=-1 must be >= 0"),
         ("budget.stage1_frames=0", ConfigError, "budget.stage1_frames=0"),
         ("protocol.stage1_spawn=sometimes", ConfigError, "protocol.stage1_spawn"),
         ("protocol.stage1=false", ConfigError, r"protocol.stage1=false skips stage 1.*set init_from="),

@@ -183,6 +183,20 @@ def test_clipping_scales_the_gradients_to_max_grad_norm():
     assert float(torch.nn.utils.get_total_norm([p.grad for p in params])) == pytest.approx(1e-3, rel=1e-4)
 
 
+def test_the_time_horizon_reaches_the_returns():
+    """`algo.time_horizon` equal to each environment's steps per batch (256 / 8 = 32) is the default's
+    cut, to the bit; a shorter one cuts the returns, and training goes elsewhere."""
+
+    def weights_after(**algo):
+        trainer = tiny_trainer(seed=5, **algo)
+        trainer.fit(256 * 2, progress=False)
+        return torch.cat([p.detach().flatten() for p in trainer.value_model.parameters()])
+
+    default = weights_after()
+    assert torch.equal(weights_after(time_horizon=32), default)
+    assert not torch.equal(weights_after(time_horizon=8), default)
+
+
 def test_bad_algo_values_are_rejected_before_training():
     with pytest.raises(ValueError, match="minibatch_size"):
         tiny_trainer(frames_per_batch=32)

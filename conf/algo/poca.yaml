@@ -18,3 +18,4 @@ advantage_normalization: mean_std   # mean_std (ML-Agents: subtract the batch me
 critic_warmup_frames: 0     # learner env-steps during which only the critic (and curiosity) learn: for starting from a cloned actor with an untrained critic (0: none, as ML-Agents)
 target_kl: 0.0             # once a minibatch's approximate KL from the collecting policy passes 1.5 x this, the actor stops learning for the rest of the iteration (the critic goes on); 0: no limit, as ML-Agents
 stagger_episodes: false     # each stage cuts its environments' first episodes short at random steps, so batches hold every moment of the episode rather than the same 3.2 s of each (environments reset together run in lockstep); false: lockstep, as before
+time_horizon: 0             # env-steps after which the lambda-returns are cut and bootstrapped from V (ML-Agents' time_horizon, default 64); must divide frames_per_batch / num_envs. 0: that whole length (32 at budget=cpu, 16 at budget=paper)  [A]

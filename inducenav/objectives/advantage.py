@@ -52,8 +52,23 @@ def lambda_returns(
     terminated: torch.Tensor,
     gamma: float,
     lmbda: float,
+    horizon: int | None = None,
 ) -> torch.Tensor:
-    """Per-agent lambda-returns; every argument is `[E, T, N]` (time on dim 1)."""
+    """Per-agent lambda-returns; every argument is `[E, T, N]` (time on dim 1).
+
+    The recursion runs over each environment's `T` steps and bootstraps from `next_value` at the
+    last. `horizon` (a divisor of `T`) cuts it every `horizon` steps instead, each piece bootstrapping
+    at its end as ML-Agents' trajectories do at `time_horizon`; None: the batch's `T`."""
+    e, t, n = reward.shape
+    if horizon is not None and horizon != t:
+        if horizon <= 0 or t % horizon:
+            raise ValueError(f"horizon {horizon} must be a positive divisor of the batch's {t} steps")
+
+        def pieces(x):  # [E, T, N] -> [E * T / horizon, horizon, N]
+            return x.reshape(e * (t // horizon), horizon, n)
+
+        g = lambda_returns(pieces(reward), pieces(next_value), pieces(agent_done), pieces(terminated), gamma, lmbda)
+        return g.reshape(e, t, n)
 
     def agent_major(x):  # [E, T, N] -> [E, N, T, 1]
         return x.transpose(1, 2).unsqueeze(-1)
@@ -75,6 +90,7 @@ class POCAAdvantage(nn.Module):
 
     The batch is `[num_envs, T]` as a TorchRL collector returns it. `intrinsic` is an optional
     callable `(obs, next_obs, actions, mask) -> [E, T, N]` giving the curiosity stream's reward.
+    `horizon`: where the returns are cut and bootstrapped (`lambda_returns`); None: at the batch's end.
     """
 
     def __init__(
@@ -85,6 +101,7 @@ class POCAAdvantage(nn.Module):
         ignore_done: Sequence[bool] | None = None,
         intrinsic=None,
         normalization: str = "mean_std",
+        horizon: int | None = None,
     ) -> None:
         super().__init__()
         if normalization not in ADVANTAGE_NORMALIZATIONS:
@@ -92,6 +109,7 @@ class POCAAdvantage(nn.Module):
                 f"advantage normalization {normalization!r} is not allowed: one of {ADVANTAGE_NORMALIZATIONS}"
             )
         self.normalization = normalization
+        self.horizon = horizon
         self.value_model = value_model
         self.gammas = tuple(gammas)
         self.lmbda = lmbda
@@ -131,7 +149,7 @@ class POCAAdvantage(nn.Module):
         for k, (gamma, reward) in enumerate(zip(self.gammas, rewards, strict=True)):
             v_next = next_value[..., k].unsqueeze(-1).expand_as(reward)
             terminated = never if self.ignore_done[k] else group_terminated
-            returns.append(lambda_returns(reward, v_next, agent_done, terminated, gamma, self.lmbda))
+            returns.append(lambda_returns(reward, v_next, agent_done, terminated, gamma, self.lmbda, self.horizon))
         returns = torch.stack(returns, dim=-1)  # [E, T, N, S]
         advantage = (returns - baseline).mean(-1)  # [E, T, N]
         live = advantage[alive]

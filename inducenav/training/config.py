@@ -43,6 +43,7 @@ class AlgoConfig:
     advantage_normalization: str = "mean_std"
     target_kl: float = 0.0
     stagger_episodes: bool = False
+    time_horizon: int = 0
 
     def validate(self, num_envs: int) -> None:
         from inducenav.objectives.advantage import ADVANTAGE_NORMALIZATIONS
@@ -65,6 +66,16 @@ class AlgoConfig:
             raise ConfigError(
                 f"algo.frames_per_batch={self.frames_per_batch} must be a multiple of the number of "
                 f"environments ({num_envs}), so every environment contributes the same number of steps"
+            )
+        steps = self.frames_per_batch // num_envs
+        if self.time_horizon < 0:
+            raise ConfigError(f"algo.time_horizon={self.time_horizon} must be >= 0 (0: the batch's whole length)")
+        if self.time_horizon > 0 and steps % self.time_horizon:
+            raise ConfigError(
+                f"algo.time_horizon={self.time_horizon} must divide the steps each environment collects per "
+                f"batch, algo.frames_per_batch / environments = {self.frames_per_batch} / {num_envs} = {steps}: "
+                f"the returns are cut within a batch, never across two (for a longer horizon, raise "
+                f"algo.frames_per_batch or lower budget.num_envs)"
             )
         if self.minibatch_size > self.frames_per_batch:
             raise ConfigError(

@@ -248,6 +248,7 @@ class POCATrainer:
             ignore_done=[False, True][: len(gammas)],  # curiosity always bootstraps (ML-Agents)
             intrinsic=self._intrinsic_reward if curiosity.enabled else None,
             normalization=algo.advantage_normalization,
+            horizon=algo.time_horizon or None,  # 0: the batch's whole length
         )
         self.imitation = imitation if imitation is not None and imitation.enabled else None
         self.demonstrations, self.bc_loss, self.demo_buffer = None, None, None
