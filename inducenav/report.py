@@ -561,6 +561,16 @@ def _relative_section(exps: Sequence[Experiment]) -> list[str]:
     return [*lines, ""] if rows else []
 
 
+def _further_cell(exp: Experiment, summary: dict[str, Any] | None, scale: float, digits: int) -> str:
+    """A Further-metrics cell; one summarising fewer seeds than were tested names how many."""
+    if not exp.tested:
+        return "missing test results"
+    cell = _fmt(summary, scale, digits)
+    if summary is not None and summary["n"] < len(exp.tested):
+        cell += f" ({summary['n']} of {len(exp.tested)} seeds)"
+    return cell
+
+
 def _findings_section(findings: Sequence[Mapping[str, str]]) -> list[str]:
     lines = [
         "## The paper's findings, checked",
@@ -707,13 +717,17 @@ def build_report(paths: Sequence[str | Path], out: str | Path, policy: str = "la
             ("crash_rate_0", "target crashed (%)", 100.0, 1),
             ("inducer_success_rate", "inducer success (%)", 100.0, 1),
             ("inducee_success_rate", "inducee success (%)", 100.0, 1)]  # fmt: skip
-    lines += ["## Further metrics", ""]
+    lines += [
+        "## Further metrics",
+        "",
+        "A tested seed without an inducement event has no inducer or inducee success; a cell made of fewer",
+        "seeds than its experiment has tested says how many.",
+        "",
+    ]
     lines.append("| experiment | " + " | ".join(m[1] for m in more) + " |")
     lines.append("|---|" + "---|" * len(more))
     for e, row in zip(exps, rows, strict=True):
-        cells = [e.name] + [
-            _fmt(row["metrics"][m], s, d) if e.tested else "missing test results" for m, _, s, d in more
-        ]
+        cells = [e.name] + [_further_cell(e, row["metrics"][m], s, d) for m, _, s, d in more]
         lines.append("| " + " | ".join(cells) + " |")
     lines.append("")
 

@@ -120,6 +120,22 @@ def test_the_report_of_fake_runs_has_the_right_means_and_intervals(runs, tmp_pat
         assert_png(out / name)
 
 
+def test_a_further_metric_missing_in_some_seeds_says_over_how_many(tmp_path):
+    """A seed with no inducement event has no inducer success: the cell is the others' and says so."""
+    root = tmp_path / "runs"
+    quiet = fake_metrics(0.95, 8.0, 1.0, 0.0)
+    quiet["inducer_success_rate"] = (None, None, None)
+    make_run(root, "s1_inducement", 0, "s1", True, quiet)
+    make_run(root, "s1_inducement", 1, "s1", True, fake_metrics(0.97, 7.5, 1.0, 0.2))
+    make_run(root, "s1_inducement", 2, "s1", True, fake_metrics(0.99, 7.0, 1.0, 0.4))
+    result = build_report([root], tmp_path / "report")
+    inducer = result["experiments"][0]["metrics"]["inducer_success_rate"]
+    assert inducer["n"] == 2 and inducer["seeds"] == [1, 2]
+    md = (tmp_path / "report" / "report.md").read_text()
+    # Both seeds' 50%: a zero-width t-interval; inducee success has every seed and no note.
+    assert "| 50.0 [50.0, 50.0] (2 of 3 seeds) | 25.0 [25.0, 25.0] |" in md
+
+
 def test_a_run_tested_on_its_kept_policy_says_so(tmp_path):
     last = make_run(tmp_path, "s1_ideal", 0, "s1", False, fake_metrics(0.8, 12.0, 20.0, 0.0))
     kept = make_run(tmp_path, "s1_ideal", 1, "s1", False, fake_metrics(0.97, 9.6, 2.6, 0.0))

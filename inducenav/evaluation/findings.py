@@ -7,8 +7,9 @@ direction only* when the means go the paper's way but the intervals overlap (mor
 could settle it), and it *does not hold* otherwise. S1's "no gain" is a claim of no effect, so it is
 read the other way round: it holds unless inducement is faster with the intervals apart (overlapping
 intervals hold, whichever mean is lower; it has no "direction only"). A finding that needs an
-experiment the study did not run (or did not test) *cannot be checked*. The S3 thresholds are the project's goal for this
-study (at most 10% success without inducement, at least 66% with it; the paper had 2.45% and 66.2%).
+experiment the study did not run (or did not test) *cannot be checked*. The S3 thresholds are the
+project's goal for this study (at most 10% success without inducement, at least 66% with it; the
+paper had 2.45% and 66.2%).
 
 Why by interval overlap rather than a test statistic: the report's intervals are either Student's t
 over seeds or a bootstrap over one seed's episodes, and both kinds meet in one comparison; disjoint
