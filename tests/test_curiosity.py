@@ -214,3 +214,27 @@ def test_learned_transitions_are_less_curious_than_novel_ones():
     r_a = icm.intrinsic_reward(obs_a, next_a, act_a, strength)
     r_b = icm.intrinsic_reward(obs_b, next_b, act_b, strength)
     assert r_a.mean().item() < 0.5 * r_b.mean().item(), (r_a.mean().item(), r_b.mean().item())
+
+
+def test_a_goal_conditioned_encoder_reads_the_goal_through_its_generated_layer():
+    """With `conditioning="hyper"` φ depends on the goal even when the plain layer cannot see it (its input
+    weights on the goal zeroed); without conditioning the same zeroing makes φ blind to the goal."""
+    goal = slice(20, 22)
+    obs = torch.randn(6, OBS_DIM, generator=torch.Generator().manual_seed(3))
+    moved = obs.clone()
+    moved[:, goal] += 1.0
+    for conditioning in ("hyper", "none"):
+        torch.manual_seed(0)
+        icm = ICM(OBS_DIM, NVEC, hidden_units=16, num_layers=2, conditioning=conditioning, goal_slice=goal)
+        first = icm.state_encoder.body[0] if conditioning == "hyper" else icm.state_encoder[0]
+        with torch.no_grad():
+            first.weight[:, goal] = 0.0
+            changed = not torch.allclose(icm.encode(obs), icm.encode(moved))
+        assert changed == (conditioning == "hyper")
+
+
+def test_goal_conditioning_needs_the_goal_and_a_known_name():
+    with pytest.raises(ValueError, match="needs the goal's slice"):
+        ICM(OBS_DIM, NVEC, conditioning="hyper")
+    with pytest.raises(ValueError, match=r"curiosity.conditioning='film' is not allowed: one of \('none', 'hyper'\)"):
+        ICM(OBS_DIM, NVEC, conditioning="film", goal_slice=slice(0, 2))

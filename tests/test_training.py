@@ -197,6 +197,21 @@ def test_the_time_horizon_reaches_the_returns():
     assert not torch.equal(weights_after(time_horizon=8), default)
 
 
+def test_a_goal_conditioned_curiosity_trains_and_a_bad_name_is_refused():
+    from inducenav.models.curiosity import GoalConditionedEncoder
+
+    trainer = tiny_trainer(curiosity_config("on", conditioning="hyper"), seed=5, learning_rate=1e-3)
+    assert isinstance(trainer.icm.state_encoder, GoalConditionedEncoder)
+    assert trainer.icm.state_encoder.goal_slice == trainer.actor_network.goal_slice
+    before = [p.detach().clone() for p in trainer.icm.state_encoder.hyper.parameters()]
+    metrics = trainer.fit(256 * 2, progress=False)
+    assert math.isfinite(metrics["loss/loss_curiosity"])
+    moved = [not torch.equal(a, b) for a, b in zip(before, trainer.icm.state_encoder.hyper.parameters(), strict=True)]
+    assert all(moved)  # the ICM's loss reaches the generated layer
+    with pytest.raises(ConfigError, match=r"curiosity.conditioning='film' is not allowed"):
+        curiosity_config("on", conditioning="film")
+
+
 def test_bad_algo_values_are_rejected_before_training():
     with pytest.raises(ValueError, match="minibatch_size"):
         tiny_trainer(frames_per_batch=32)

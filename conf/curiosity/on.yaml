@@ -8,3 +8,4 @@ model_units: 256
 forward_weight: 0.2
 loss_multiplier: 10.0
 learning_rate_schedule: follow   # [A] follow: the ICM learns at the policy's scheduled rate (algo.learning_rate_schedule) | constant: at algo.learning_rate throughout, as ML-Agents' curiosity provider
+conditioning: none          # [A] none: plain encoder layers | hyper: the encoder's last layer generated from the goal (the actor's low-rank HyperNetwork, model.actor.hyper_units / hyper_rank), as ML-Agents' NetworkBody with goal-signal observations

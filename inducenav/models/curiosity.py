@@ -4,7 +4,9 @@ Reference: ``ml-agents/mlagents/trainers/torch_entities/components/reward_provid
 (see ``shared/reference/mlagents-poca.md`` sections 3.1 and 7). Discrete (multi-branch) actions only.
 
 * State encoder φ: the actor-body encoder on the agent's own vector obs, i.e. ``num_layers`` x [Linear, Swish] to
-  ``hidden_units`` (no normalisation, no memory), with separate weights.
+  ``hidden_units`` (no normalisation, no memory), with separate weights. ``conditioning="hyper"`` makes its last
+  layer goal-generated, as ML-Agents' ``NetworkBody`` does with goal-signal observations (the actor's low-rank
+  ``HyperNetwork``, conditioned on the observation's goal slice); ``"none"`` (the default) keeps plain layers.
 * Forward model: ``LinearEncoder(φ + Σ branches → model_units, 1)`` then ``Linear(model_units → φ)``, fed with
   ``[φ(s), onehot(a_1), ..., onehot(a_k)]``.
 * Inverse model: ``LinearEncoder(2φ → model_units, 1)`` then ``Linear(model_units → Σ branches)`` with a softmax
@@ -24,11 +26,30 @@ from collections.abc import Sequence
 import torch
 from torch import Tensor, nn
 
+from inducenav.models.actor import HyperNetwork
 from inducenav.models.layers import check_precision, linear_encoder, mixed_precision, xavier_linear
 
-__all__ = ["ICM"]
+__all__ = ["CONDITIONINGS", "ICM"]
 
 EPSILON = 1e-10
+CONDITIONINGS = ("none", "hyper")
+
+
+class GoalConditionedEncoder(nn.Module):
+    """`num_layers - 1` plain [Linear, Swish] layers, then a goal-generated one (ML-Agents' `ConditionalEncoder`)."""
+
+    def __init__(
+        self, obs_dim: int, goal_slice: slice, num_layers: int, hidden_units: int, hyper_units: int, hyper_rank: int
+    ) -> None:
+        super().__init__()
+        self.goal_slice = goal_slice
+        self.body = linear_encoder(obs_dim, num_layers - 1, hidden_units) if num_layers > 1 else nn.Identity()
+        width = hidden_units if num_layers > 1 else obs_dim
+        goal_dim = goal_slice.stop - goal_slice.start
+        self.hyper = HyperNetwork(width, hidden_units, goal_dim, hyper_units, hyper_rank)
+
+    def forward(self, obs: Tensor) -> Tensor:
+        return nn.functional.silu(self.hyper(self.body(obs), obs[..., self.goal_slice]))
 
 
 class ICM(nn.Module):
@@ -50,8 +71,16 @@ class ICM(nn.Module):
         forward_weight: float = 0.2,
         loss_multiplier: float = 10.0,
         precision: str = "float32",
+        conditioning: str = "none",
+        goal_slice: slice | None = None,
+        hyper_units: int = 32,
+        hyper_rank: int = 4,
     ) -> None:
         super().__init__()
+        if conditioning not in CONDITIONINGS:
+            raise ValueError(f"curiosity.conditioning={conditioning!r} is not allowed: one of {CONDITIONINGS}")
+        if conditioning == "hyper" and goal_slice is None:
+            raise ValueError("conditioning='hyper' needs the goal's slice of the observation (goal_slice)")
         self.precision = check_precision(precision)
         nvec = tuple(int(n) for n in action_nvec)
         if not nvec or min(nvec) < 1:
@@ -66,7 +95,12 @@ class ICM(nn.Module):
         self.forward_weight = float(forward_weight)
         self.loss_multiplier = float(loss_multiplier)
 
-        self.state_encoder = linear_encoder(self.obs_dim, num_layers, self.hidden_units)
+        if conditioning == "hyper":
+            self.state_encoder = GoalConditionedEncoder(
+                self.obs_dim, goal_slice, num_layers, self.hidden_units, hyper_units, hyper_rank
+            )
+        else:
+            self.state_encoder = linear_encoder(self.obs_dim, num_layers, self.hidden_units)
         self.forward_model = nn.Sequential(
             linear_encoder(self.hidden_units + self.action_flat_dim, 1, model_units),
             xavier_linear(model_units, self.hidden_units),

@@ -154,8 +154,15 @@ class CuriosityConfig:
     # results/ did; constant: at algo.learning_rate throughout, as ML-Agents' curiosity provider's own Adam.
     # A default, so run configs saved before the key existed load as they ran.
     learning_rate_schedule: str = "follow"
+    # none: plain encoder layers, as every run in results/; hyper: the encoder's last layer goal-generated,
+    # as ML-Agents' NetworkBody with goal-signal observations. A default, as the key above.
+    conditioning: str = "none"
 
     def validate(self) -> None:
+        from inducenav.models.curiosity import CONDITIONINGS
+
+        if self.conditioning not in CONDITIONINGS:
+            raise ConfigError(f"curiosity.conditioning={self.conditioning!r} is not allowed: one of {CONDITIONINGS}")
         if self.learning_rate_schedule not in CURIOSITY_LR_SCHEDULES:
             raise ConfigError(
                 f"curiosity.learning_rate_schedule={self.learning_rate_schedule!r} is not allowed: "

@@ -228,6 +228,10 @@ class POCATrainer:
                 forward_weight=curiosity.forward_weight,
                 loss_multiplier=curiosity.loss_multiplier,
                 precision=self.precision,
+                conditioning=curiosity.conditioning,
+                goal_slice=goal_slice(env_config),
+                hyper_units=model.actor.hyper_units,
+                hyper_rank=model.actor.hyper_rank,
             ).to(self.device)
             if curiosity.enabled
             else None
