@@ -233,6 +233,15 @@ def test_a_goal_conditioned_encoder_reads_the_goal_through_its_generated_layer()
         assert changed == (conditioning == "hyper")
 
 
+def test_a_one_layer_goal_conditioned_encoder_is_the_generated_layer_alone():
+    """`num_layers=1`: no plain layer before the generated one, which then reads the observation itself."""
+    icm = ICM(OBS_DIM, NVEC, hidden_units=16, num_layers=1, conditioning="hyper", goal_slice=slice(20, 22))
+    assert isinstance(icm.state_encoder.body, torch.nn.Identity)
+    assert icm.state_encoder.hyper.in_features == OBS_DIM
+    phi = icm.encode(torch.randn(4, 3, OBS_DIM))
+    assert phi.shape == (4, 3, 16) and torch.isfinite(phi).all()
+
+
 def test_goal_conditioning_needs_the_goal_and_a_known_name():
     with pytest.raises(ValueError, match="needs the goal's slice"):
         ICM(OBS_DIM, NVEC, conditioning="hyper")
