@@ -164,7 +164,10 @@ class Experiment:
 
 
 def find_runs(paths: Iterable[str | Path]) -> list[Path]:
-    """Run directories at or below `paths` (a run holds `config.yaml`; hidden folders are skipped)."""
+    """Run directories at or below `paths` (a run holds `config.yaml`).
+
+    Hidden folders are skipped, and so is a `config.yaml` inside a run (a copy in one of its subfolders is
+    not a run of its own); a folder of runs may have any name, `test` included."""
     found: list[Path] = []
     for p in map(Path, paths):
         if not p.exists():
@@ -173,11 +176,12 @@ def find_runs(paths: Iterable[str | Path]) -> list[Path]:
             found.append(p)
             continue
         if p.is_dir():
-            for cfg in sorted(p.rglob("config.yaml")):
-                rel = cfg.relative_to(p).parts[:-1]
-                if any(part.startswith(".") for part in rel) or "test" in rel:
-                    continue
-                found.append(cfg.parent)
+            runs = {
+                cfg.parent
+                for cfg in p.rglob("config.yaml")
+                if not any(part.startswith(".") for part in cfg.relative_to(p).parts[:-1])
+            }
+            found += sorted(run for run in runs if not any(parent in runs for parent in run.parents))
     out, seen = [], set()
     for p in found:
         key = p.resolve()

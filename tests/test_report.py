@@ -227,6 +227,13 @@ def test_runs_are_found_at_or_below_the_given_paths_and_hidden_folders_are_skipp
     assert len(found) == 5 and all(p.parent == root for p in found)
 
 
+def test_a_folder_of_runs_named_test_is_searched_and_a_config_copy_inside_a_run_is_not_a_run(tmp_path):
+    nested = make_run(tmp_path / "test", "s1_ideal", 0, "s1", False, fake_metrics(1.0, 5.0, 0.0, 0.0))
+    (nested / "test" / "config.yaml").write_text((nested / "config.yaml").read_text())
+    assert find_runs([tmp_path]) == [nested]
+    assert find_runs([tmp_path / "test"]) == [nested]
+
+
 def test_the_cli(runs, tmp_path, capsys):
     root, missing = runs
     assert main([str(root), f"out={tmp_path / 'r'}"]) == 0
