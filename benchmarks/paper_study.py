@@ -229,18 +229,18 @@ def main() -> None:
     study["budget"] = budget
     for name, seed in runs:
         record = run_one(name, seed, budget, work, extra[name])
-        key = f"{name}_seed{seed}"
+        key, run_dir = f"{name}_seed{seed}", Path(record["run_dir"])
         if "skipped" not in record or key not in study["runs"]:
-            meta_file = Path(record["run_dir"]) / "meta.json"
+            meta_file = run_dir / "meta.json"
             meta = json.loads(meta_file.read_text()) if meta_file.exists() else {}
             ran_on = {k: meta[k] for k in ("cpu", "precision") if k in meta}  # where, and in what precision
             study["runs"][key] = record | {
-                "overrides": run_overrides(Path(record["run_dir"])),
+                "overrides": run_overrides(run_dir),
                 "commit": meta.get("git_commit"),
                 **ran_on,
                 "finished": time.strftime("%Y-%m-%d %H:%M:%S"),
             }
-        copy_run_parts(Path(record["run_dir"]), out / "runs" / Path(record["run_dir"]).name)
+        copy_run_parts(run_dir, out / "runs" / run_dir.name)
         study_file.write_text(json.dumps(study, indent=2))
     # Paths relative to the repository where they can be: the report is committed with them.
     runs_dir, report_dir = (os.path.relpath(p, REPO) for p in (out / "runs", out / "report"))
