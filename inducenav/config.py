@@ -189,6 +189,8 @@ def validate(cfg, env, algo, model, curiosity, imitation, budget, protocol) -> N
         )
     if protocol.stage1_spawn not in SPAWN_VARIANTS:
         raise ConfigError(f"protocol.stage1_spawn={protocol.stage1_spawn!r} is not allowed: one of {SPAWN_VARIANTS}")
+    if cfg.seed < 0:
+        raise ConfigError(f"seed={cfg.seed!r} must be >= 0 (numpy's generators take no negative seed)")
     for key in ("num_envs", "stage1_frames", "test_episodes", "checkpoint_interval"):
         if getattr(budget, key) <= 0:
             raise ConfigError(f"budget.{key}={getattr(budget, key)!r} must be > 0")

@@ -153,7 +153,12 @@ class SimConfig:
             "must be >= 0 (a reward for stepping aside when asked)",
         )
         need(self.sensor.n_rays >= 1, "sensor.n_rays", self.sensor.n_rays, "must be >= 1")
-        need(0 < self.sensor.fov_deg <= 360, "sensor.fov_deg", self.sensor.fov_deg, "must be in (0, 360]")
+        need(
+            0 < self.sensor.fov_deg < 360,
+            "sensor.fov_deg",
+            self.sensor.fov_deg,
+            "must be in (0, 360): the rays span the fan edge to edge, so at 360 the two edge rays coincide",
+        )
         need(self.sensor.ray_length > 0, "sensor.ray_length", self.sensor.ray_length, "must be > 0")
         ind = self.inducement
         for key in (
@@ -174,7 +179,8 @@ class SimConfig:
             "before its event ends would replace it unjudged",
         )
         need(ind.max_uses >= 0, "inducement.max_uses", ind.max_uses, "must be >= 0")
-        max_step_move = self.agent.forward_speed * self.dt / self.substeps
+        speed = max(self.agent.forward_speed, self.agent.backward_speed, self.agent.side_speed)
+        max_step_move = speed * self.dt / self.substeps
         need(
             max_step_move < min(self.agent.width, self.agent.depth) / 2,
             "substeps",

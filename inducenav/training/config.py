@@ -82,6 +82,14 @@ class AlgoConfig:
                 f"algo.minibatch_size={self.minibatch_size} must not exceed "
                 f"algo.frames_per_batch={self.frames_per_batch}"
             )
+        if self.frames_per_batch % self.minibatch_size:
+            raise ConfigError(
+                f"algo.minibatch_size={self.minibatch_size} must divide algo.frames_per_batch={self.frames_per_batch}: "
+                f"each epoch's last {self.frames_per_batch % self.minibatch_size} env-steps would go unused"
+            )
+        for key in ("entropy_coeff", "value_coeff", "baseline_coeff"):
+            if getattr(self, key) < 0:
+                raise ConfigError(f"algo.{key}={getattr(self, key)!r} must be >= 0: a negative weight reverses a loss")
         if self.max_grad_norm < 0:
             raise ConfigError(f"algo.max_grad_norm={self.max_grad_norm} must be >= 0 (0 disables clipping)")
         if self.critic_warmup_frames < 0:
@@ -125,11 +133,12 @@ class ModelConfig:
                 f"model.actor.voice_prior={self.actor.voice_prior!r} must be in (0, 1): the probability that a "
                 "freshly initialised policy presses the voice reminder at a decision (0.5: uniform, ML-Agents')"
             )
-        for part in ("actor", "critic"):
-            for key in ("hidden_units", "num_layers"):
-                value = getattr(getattr(self, part), key)
-                if value < 1:
-                    raise ConfigError(f"model.{part}.{key}={value!r} must be >= 1")
+        sizes = [(part, key) for part in ("actor", "critic") for key in ("hidden_units", "num_layers")]
+        sizes += [("critic", "num_heads")] + [("actor", key) for key in ("hyper_units", "hyper_rank")]
+        for part, key in sizes:
+            value = getattr(getattr(self, part), key)
+            if value < 1:
+                raise ConfigError(f"model.{part}.{key}={value!r} must be >= 1")
         if self.critic.hidden_units % self.critic.num_heads:
             raise ConfigError(
                 f"model.critic.hidden_units={self.critic.hidden_units} must be divisible by "
@@ -174,6 +183,14 @@ class CuriosityConfig:
             raise ConfigError(f"curiosity.gamma={self.gamma!r} must be in [0, 1]")
         if not 0.0 <= self.forward_weight <= 1.0:
             raise ConfigError(f"curiosity.forward_weight={self.forward_weight!r} must be in [0, 1]")
+        for key in ("hidden_units", "num_layers", "model_units"):
+            if getattr(self, key) < 1:
+                raise ConfigError(f"curiosity.{key}={getattr(self, key)!r} must be >= 1")
+        if self.loss_multiplier < 0:
+            raise ConfigError(
+                f"curiosity.loss_multiplier={self.loss_multiplier!r} must be >= 0: a negative weight makes the "
+                "ICM maximise its own loss"
+            )
 
 
 @dataclasses.dataclass
