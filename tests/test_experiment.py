@@ -244,6 +244,50 @@ def test_resume_does_not_redo_finished_stages(smoke_run):
     assert value == old["success_rate"]["mean"]  # the same weights give the same test
 
 
+class KillAt:
+    """A logger that stops the run (as Ctrl-C would) when `stage` logs its first value at `step` or later:
+    the loggers before it in the list have logged that iteration, its checkpoint is not yet written."""
+
+    def __init__(self, stage: str, step: int) -> None:
+        self.stage, self.step = stage, step
+
+    def log_scalar(self, name: str, value: float, step: int) -> None:
+        if name.startswith(f"{self.stage}/") and step >= self.step:
+            raise KeyboardInterrupt
+
+
+def test_a_run_killed_between_checkpoints_resumes_to_the_same_logs_and_results(smoke_run, tmp_path, monkeypatch):
+    import inducenav.experiment as experiment
+    from inducenav.evaluation.compare import compare_runs
+
+    source, _ = smoke_run
+    make_loggers = experiment.make_loggers
+    # Stage 2's fifth iteration is logged, then the run dies; its last checkpoint is of the fourth.
+    stage1_frames = json.loads((source / "stage1" / "result.json").read_text())["counters"]["frames"]
+    kill = KillAt("stage2", stage1_frames + 5 * 256)
+    monkeypatch.setattr(experiment, "make_loggers", lambda cfg, run_dir: [*make_loggers(cfg, run_dir), kill])
+    with pytest.raises(KeyboardInterrupt):
+        run_experiment(composed("+experiment=s3_inducement", "seed=5", "budget.checkpoint_interval=2"), tmp_path / "k")
+    monkeypatch.setattr(experiment, "make_loggers", make_loggers)
+    run_experiment(composed(f"resume={tmp_path / 'k'}"), "/nonexistent/ignored")
+    comparison = compare_runs(source, tmp_path / "k")
+    assert comparison["identical"], comparison  # every logged row once, as the run that was never stopped
+
+
+def test_a_stage_killed_after_its_last_checkpoint_keeps_its_results(smoke_run, tmp_path):
+    source, _ = smoke_run
+    run = tmp_path / "copy"
+    shutil.copytree(source, run)
+    (run / "stage2" / "result.json").unlink()  # killed after the stage's last save, before its result
+    run_experiment(composed(f"resume={run}"), "/nonexistent/ignored")
+    before, after = (json.loads((r / "stage2" / "result.json").read_text()) for r in (source, run))
+    assert after["counters"] == before["counters"]
+    assert {k: v for k, v in after["metrics"].items() if not k.startswith("time/")} == {
+        k: v for k, v in before["metrics"].items() if not k.startswith("time/")
+    }
+    assert "best/iteration" in after["metrics"]
+
+
 def test_a_second_process_on_a_busy_run_folder_is_refused_before_it_writes(smoke_run):
     from inducenav.sim import ConfigError
 

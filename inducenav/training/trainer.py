@@ -131,6 +131,30 @@ KL_STOP_FACTOR = 1.5  # SB3's: a minibatch's KL may pass `algo.target_kl` by hal
 STAGGER_STREAM = 0x57A6  # keeps the staggering draws apart from every other use of the run's seed
 
 
+def rewind_logs(loggers: Sequence[Any], step: int) -> None:
+    """Forget what `loggers` logged after `step`, so a run resumed from a checkpoint at `step` logs the
+    iterations it trains again once, not twice.
+
+    CSV files lose their later rows; TensorBoard hides its later events (`SummaryWriter(purge_step=...)`).
+    wandb keeps what it has and ignores steps below its last one, and the replayed iterations repeat the
+    ones it holds (a resumed run trains them again to the bit)."""
+    from torchrl.record.loggers import CSVLogger, TensorboardLogger
+
+    for logger in loggers:
+        if isinstance(logger, CSVLogger):
+            for path in Path(logger.experiment.log_dir, "scalars").rglob("*.csv"):
+                lines = path.read_text().splitlines(keepends=True)
+                kept = [line for line in lines if line.strip() and float(line.split(",", 1)[0]) <= step]
+                if len(kept) < len(lines):
+                    path.write_text("".join(kept))
+        elif isinstance(logger, TensorboardLogger) and step > 0:
+            from torch.utils.tensorboard import SummaryWriter
+
+            log_dir = logger.experiment.log_dir
+            logger.experiment.close()
+            logger.experiment = SummaryWriter(log_dir=log_dir, purge_step=step + 1)
+
+
 def full_length_episodes(batch: TensorDictBase, config: SimConfig) -> torch.Tensor:
     """`[num_envs, T]` bool: episodes that ended here and ran under the full time limit. A truncation
     before the full length is an episode `World.stagger` cut short; those neither count toward a
@@ -399,14 +423,17 @@ class POCATrainer:
             optional=("env_state",),  # checkpoints written before it existed resume with reseeded envs
         )
         runner.restore()
+        # Whatever the loggers hold past this point was logged by iterations after the checkpoint: a
+        # killed run trains them again, and logs them again.
+        rewind_logs(self.loggers, self.counters["frames"])
         best = None
         if best_dir is not None and validation is not None:
             best = RunCheckpointer(
                 self.checkpoint({"stage_state": stage_state}), directory=best_dir, interval=1, keep_last=1
             )
         episodes_done = max_episodes is not None and stage_state["episodes"] >= max_episodes
-        if stage_state["frames"] >= total_frames or episodes_done:
-            return {}
+        if stage_state["frames"] >= total_frames or episodes_done:  # killed after its last checkpoint
+            return self._stage_metrics(dict(stage_state.get("metrics", {})), stage_state, validation, best)
         # A resumed run continues its saved episodes; an old checkpoint without them gets fresh ones
         # from a seed that differs per iteration (so no spawn sequence repeats).
         env = self.make_env(env_config, seed=self.seed + stage_state["iterations"])
@@ -461,6 +488,7 @@ class POCATrainer:
                 bar.update(frames)
                 shown = ("episode/success_rate", "return/extrinsic", "time/env_steps_per_s")
                 bar.set_postfix({k.split("/")[-1]: f"{metrics[k]:.3g}" for k in shown if k in metrics})
+                stage_state["metrics"] = metrics  # saved with the weights, for a stage killed after its last save
                 runner.save(stage_state["iterations"])
                 ready = time.perf_counter()
                 if last:
@@ -469,6 +497,13 @@ class POCATrainer:
             bar.close()
             collector.shutdown()
         runner.save(stage_state["iterations"], force=True)
+        return self._stage_metrics(metrics, stage_state, validation, best)
+
+    @staticmethod
+    def _stage_metrics(
+        metrics: dict[str, float], stage_state: dict, validation: Validation | None, best: RunCheckpointer | None
+    ) -> dict[str, float]:
+        """The stage's result: its last iteration's metrics, and which policy validation kept."""
         if best is not None and stage_state.get("best_score") is not None:
             metrics["best/iteration"] = float(stage_state["best_iteration"])
             metrics[f"best/{validation.criterion}_rate"] = stage_state["best_score"][0]
