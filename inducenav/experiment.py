@@ -226,6 +226,7 @@ def protocol_test(
         episodes=cfg.budget.test_episodes,
         deterministic=cfg.protocol.deterministic_test,
         seed=cfg.seed + TEST_SEED_OFFSET,
+        device=cfg.device,
     )
     metrics["tested_policy"] = {
         "policy": tested,

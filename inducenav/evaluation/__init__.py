@@ -13,11 +13,14 @@ from __future__ import annotations
 import math
 import time
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from inducenav.evaluation.metrics import aggregate, metric_names, read_csv, read_metrics, write_csv, write_metrics
 from inducenav.evaluation.rollout import EpisodeLog, Trajectory, record_columns, run_episodes
 from inducenav.sim import SimConfig
+
+if TYPE_CHECKING:
+    import torch
 
 __all__ = [
     "EpisodeLog",
@@ -50,11 +53,13 @@ def evaluate(
     bootstrap: int = 2000,
     figures: bool = True,
     threads: int | None = 1,
+    device: torch.device | str | None = None,
 ) -> dict[str, Any]:
     """Run `episodes` test episodes, write every file under `out_dir` and return the metrics.
 
     `threads`: torch CPU threads while the episodes run (default 1, see
-    `inducenav.evaluation.rollout.torch_threads`; None leaves torch's setting).
+    `inducenav.evaluation.rollout.torch_threads`; None leaves torch's setting). `device`: the policy's
+    (`run_episodes`).
     """
     from inducenav.evaluation import figures as fig
 
@@ -71,6 +76,7 @@ def evaluate(
         seed=seed,
         trajectories=trajectories,
         threads=threads,
+        device=device,
     )
     rollout_s = time.perf_counter() - start
     write_csv(log.records, out / "episodes.csv")

@@ -104,6 +104,7 @@ def run_episodes(
     trajectories: int = 20,
     threads: int | None = 1,
     env: InduceNavEnv | None = None,
+    device: torch.device | str | None = None,
 ) -> EpisodeLog:
     """Run `policy` for exactly `episodes` episodes of `scenario` and collect their statistics.
 
@@ -118,6 +119,8 @@ def run_episodes(
     `inducenav.evaluation.scripted.InducingTarget`; its spawn generator is reseeded with `seed`.
     The first `trajectories` episodes in (episode of the environment, environment) order also
     keep their per-step positions, alive flags and inducement events.
+    `device`: where the environment's tensors live, the policy's device (default: the CPU, or `env`'s);
+    on a GPU the sampling draws from that device's generator, seeded and forked as the CPU's.
     """
     import time
 
@@ -132,9 +135,10 @@ def run_episodes(
         raise ValueError(f"num_envs={num_envs!r} must be >= 1")
     start = time.perf_counter()
     if env is None:
-        env = InduceNavEnv(scenario, env_config, num_envs=num_envs, seed=seed)
+        env = InduceNavEnv(scenario, env_config, num_envs=num_envs, seed=seed, device=device or "cpu")
     else:
         env.world.seed(seed)
+    rng_devices = [env.device] if env.device.type == "cuda" else []
     world = env.world
     N = env.n_agents
     quota = _quota(episodes, num_envs)
@@ -160,7 +164,12 @@ def run_episodes(
     finished_traj: dict[int, Trajectory] = {}  # slot -> trajectory (episode index set later)
     exploration = ExplorationType.DETERMINISTIC if deterministic else ExplorationType.RANDOM
     step = 0
-    with torch_threads(threads), torch.random.fork_rng(devices=[]), torch.no_grad(), set_exploration_type(exploration):
+    with (
+        torch_threads(threads),
+        torch.random.fork_rng(devices=rng_devices),
+        torch.no_grad(),
+        set_exploration_type(exploration),
+    ):
         torch.manual_seed(seed)  # sampled actions are reproducible; the caller's RNG is untouched
         td = env.reset()
         for e in range(num_envs):

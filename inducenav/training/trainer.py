@@ -526,6 +526,7 @@ class POCATrainer:
             seed=validation.seed,
             trajectories=0,
             threads=None,
+            device=self.device,
         )
         rates = validation_rates(log.records)
         score = validation_score(rates, validation.criterion)
