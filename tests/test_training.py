@@ -353,3 +353,32 @@ def test_curiosity_keeps_its_learning_rate_when_asked_and_follows_the_schedule_b
         constant.load(tmp_path / "follow")
     with pytest.raises(ConfigError, match=r"curiosity.learning_rate_schedule='sometimes' is not allowed"):
         curiosity_config("on", learning_rate_schedule="sometimes")
+
+
+def test_rewound_logs_hold_each_step_once_and_the_replayed_values(tmp_path):
+    """What a resumed run does to its loggers: forget what came after its checkpoint, then log it again."""
+    from tensorboard.backend.event_processing.event_accumulator import EventAccumulator
+    from torchrl.record.loggers import CSVLogger, TensorboardLogger
+
+    from inducenav.training.trainer import rewind_logs
+
+    csv = CSVLogger(exp_name="x", log_dir=str(tmp_path / "csv"))
+    board = TensorboardLogger(exp_name="x", log_dir=str(tmp_path / "tb"))
+    for step in (1, 2, 3, 4, 5):
+        for logger in (csv, board):
+            logger.log_scalar("stage1/loss", float(step), step=step)
+            logger.log_scalar("stage1/episode/success", 0.0, step=step)
+    resumed = CSVLogger(exp_name="x", log_dir=str(tmp_path / "csv"))  # a new process, the same folder
+    rewind_logs([resumed, board], 3)
+    for step in (4, 5):
+        for logger in (resumed, board):
+            logger.log_scalar("stage1/loss", 10.0 * step, step=step)
+    board.experiment.flush()
+    scalars = tmp_path / "csv" / "x" / "scalars" / "stage1"
+    assert (scalars / "loss.csv").read_text().splitlines() == ["1,1.0", "2,2.0", "3,3.0", "4,40.0", "5,50.0"]
+    assert (scalars / "episode" / "success.csv").read_text().splitlines() == ["1,0.0", "2,0.0", "3,0.0"]
+    events = EventAccumulator(str(tmp_path / "tb" / "x"))
+    events.Reload()
+    assert [(e.step, e.value) for e in events.Scalars("stage1/loss")] == [
+        (1, 1.0), (2, 2.0), (3, 3.0), (4, 40.0), (5, 50.0)
+    ]  # fmt: skip
