@@ -168,7 +168,11 @@ def run_one(name: str, seed: int, budget: str, work: Path, extra: list[str]) -> 
     result = subprocess.run(command, cwd=REPO)
     wall = time.perf_counter() - start
     print(f"[study] {name} seed {seed}: exit {result.returncode} after {wall / 60:.1f} min", flush=True)
-    return {"experiment": name, "seed": seed, "run_dir": str(run_dir), "returncode": result.returncode, "wall_s": wall}
+    record = {"experiment": name, "seed": seed, "run_dir": str(run_dir), "returncode": result.returncode}
+    record["wall_s"] = wall
+    if command[2].startswith("resume="):
+        record["resumed"] = True  # wall_s is this process's only; each stage's result.json has the stage's whole
+    return record
 
 
 def run_overrides(run_dir: Path) -> list[str] | None:

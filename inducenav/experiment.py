@@ -307,7 +307,6 @@ def _run_protocol(cfg: DictConfig, run_dir: Path, trainer, objs: dict, init: Pat
                         f"init_from={cfg.init_from!r} cannot start this run: {error}. The source must have "
                         "this run's networks and optimiser: the same model.* sizes and curiosity on or off alike"
                     ) from error
-            start = time.perf_counter()
             metrics = trainer.fit(
                 frames,
                 env_config=stage_env,
@@ -323,7 +322,8 @@ def _run_protocol(cfg: DictConfig, run_dir: Path, trainer, objs: dict, init: Pat
             )
             _write_json(
                 stage_dir / RESULT_FILE,
-                {"metrics": metrics, "counters": dict(trainer.counters), "wall_time_s": time.perf_counter() - start},
+                # The stage's seconds over every process that trained it (a resumed stage's too).
+                {"metrics": metrics, "counters": dict(trainer.counters), "wall_time_s": metrics["time/stage_s"]},
             )
             last_checkpoints = checkpoints
         if not protocol.test:

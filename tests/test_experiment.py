@@ -286,6 +286,7 @@ def test_a_stage_killed_after_its_last_checkpoint_keeps_its_results(smoke_run, t
         k: v for k, v in before["metrics"].items() if not k.startswith("time/")
     }
     assert "best/iteration" in after["metrics"]
+    assert after["wall_time_s"] == pytest.approx(before["wall_time_s"], rel=0.05)  # not the resumed process's ~0 s
 
 
 def test_a_second_process_on_a_busy_run_folder_is_refused_before_it_writes(smoke_run):

@@ -413,6 +413,7 @@ class POCATrainer:
         best on the validation episodes (`Validation`), logged as `validation/*`.
         """
         algo = self.algo
+        began = time.perf_counter()
         stage_state = {"frames": 0, "episodes": 0, "iterations": 0}
         env_state = EnvironmentState()
         runner = RunCheckpointer(
@@ -426,6 +427,8 @@ class POCATrainer:
         # Whatever the loggers hold past this point was logged by iterations after the checkpoint: a
         # killed run trains them again, and logs them again.
         rewind_logs(self.loggers, self.counters["frames"])
+        # Seconds this stage took up to its checkpoint in the processes before this one (a resumed run).
+        earlier_s = float(stage_state.get("wall_time_s", 0.0))
         best = None
         if best_dir is not None and validation is not None:
             best = RunCheckpointer(
@@ -433,7 +436,8 @@ class POCATrainer:
             )
         episodes_done = max_episodes is not None and stage_state["episodes"] >= max_episodes
         if stage_state["frames"] >= total_frames or episodes_done:  # killed after its last checkpoint
-            return self._stage_metrics(dict(stage_state.get("metrics", {})), stage_state, validation, best)
+            saved = dict(stage_state.get("metrics", {}))
+            return self._stage_metrics(saved, stage_state, validation, best, float(stage_state.get("wall_time_s", 0.0)))
         # A resumed run continues its saved episodes; an old checkpoint without them gets fresh ones
         # from a seed that differs per iteration (so no spawn sequence repeats).
         env = self.make_env(env_config, seed=self.seed + stage_state["iterations"])
@@ -489,6 +493,7 @@ class POCATrainer:
                 shown = ("episode/success_rate", "return/extrinsic", "time/env_steps_per_s")
                 bar.set_postfix({k.split("/")[-1]: f"{metrics[k]:.3g}" for k in shown if k in metrics})
                 stage_state["metrics"] = metrics  # saved with the weights, for a stage killed after its last save
+                stage_state["wall_time_s"] = earlier_s + time.perf_counter() - began
                 runner.save(stage_state["iterations"])
                 ready = time.perf_counter()
                 if last:
@@ -496,14 +501,22 @@ class POCATrainer:
         finally:
             bar.close()
             collector.shutdown()
+        stage_state["wall_time_s"] = earlier_s + time.perf_counter() - began
         runner.save(stage_state["iterations"], force=True)
-        return self._stage_metrics(metrics, stage_state, validation, best)
+        return self._stage_metrics(metrics, stage_state, validation, best, earlier_s + time.perf_counter() - began)
 
     @staticmethod
     def _stage_metrics(
-        metrics: dict[str, float], stage_state: dict, validation: Validation | None, best: RunCheckpointer | None
+        metrics: dict[str, float],
+        stage_state: dict,
+        validation: Validation | None,
+        best: RunCheckpointer | None,
+        stage_s: float,
     ) -> dict[str, float]:
-        """The stage's result: its last iteration's metrics, and which policy validation kept."""
+        """The stage's result: its last iteration's metrics, which policy validation kept, and `stage_s`,
+        the stage's seconds in every process that trained it (`time/stage_s`; what a killed process did
+        after its last checkpoint, and then did again, is counted once)."""
+        metrics["time/stage_s"] = stage_s
         if best is not None and stage_state.get("best_score") is not None:
             metrics["best/iteration"] = float(stage_state["best_iteration"])
             metrics[f"best/{validation.criterion}_rate"] = stage_state["best_score"][0]
