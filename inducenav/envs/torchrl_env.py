@@ -51,7 +51,10 @@ class InduceNavEnv(EnvBase):
         scenario: a packaged name (`"s3"`), a YAML path, a mapping or a `Scenario`.
         config: a `SimConfig`, a mapping of overrides of `conf/env/default.yaml`, or None.
         num_envs: environments in the batch.
-        seed: seed of the spawn generator (also settable with `set_seed`).
+        seed: seed of the spawn generator (also settable with `set_seed`). The world spawns its first
+            episodes from it as it is built, so the first `reset()` here draws the generator's second
+            spawns, where `set_seed(seed)` then `reset()` draws its first (every run in `results/` was
+            made this way, so it is kept; `InduceNavParallelEnv` reseeds after building instead).
         device: where the tensors live; the simulator itself runs on the CPU in NumPy.
         render_mode: `"rgb_array"` to enable `render()`; None costs nothing.
         **overrides: nested config overrides, e.g. `spawn="random"`, `inducement={"enabled": False}`.
