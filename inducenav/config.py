@@ -187,6 +187,12 @@ def validate(cfg, env, algo, model, curiosity, imitation, budget, protocol) -> N
             f"(protocol.stage2={protocol.stage2}, budget.stage2_episodes={budget.stage2_episodes}, "
             f"budget.validation_episodes={budget.validation_episodes}); use protocol.test_policy=last"
         )
+    if env.spawn != "set":
+        raise ConfigError(
+            f"env.spawn={env.spawn!r} is not read by the protocol: stage 1 spawns as protocol.stage1_spawn says "
+            f"(random, or set for the ideal experiment), stage 2 and the test on the set spawn; set "
+            f"protocol.stage1_spawn={env.spawn} instead"
+        )
     if protocol.stage1_spawn not in SPAWN_VARIANTS:
         raise ConfigError(f"protocol.stage1_spawn={protocol.stage1_spawn!r} is not allowed: one of {SPAWN_VARIANTS}")
     if cfg.seed < 0:

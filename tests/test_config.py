@@ -140,6 +140,7 @@ def test_an_unknown_group_option_fails():
         ("algo.time_horizon=-1", ConfigError, r"algo.time_horizon=-1 must be >= 0"),
         ("budget.stage1_frames=0", ConfigError, "budget.stage1_frames=0"),
         ("protocol.stage1_spawn=sometimes", ConfigError, "protocol.stage1_spawn"),
+        ("env.spawn=random", ConfigError, r"env.spawn='random' is not read .* protocol.stage1_spawn=random instead"),
         ("protocol.stage1=false", ConfigError, r"protocol.stage1=false skips stage 1.*set init_from="),
         ("protocol.test_policy=first", ConfigError, r"test_policy='first' is not allowed: one of \('last', 'best'\)"),
         ("protocol.test_policy=best protocol.stage2=false", ConfigError, r"test_policy=best .*protocol.stage2=False"),
