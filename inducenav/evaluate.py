@@ -9,7 +9,8 @@ Loads the policy, its scenario and the set-spawn env config with
 `inducenav.experiment.load_policy`, runs the episodes batched (stochastic actions by default,
 as in the paper's inference), writes `episodes.csv`, `metrics.json`, `figures/*.png` and
 `episode.gif` to `<run dir>/test/` (or `out=`), and prints a summary table. It does not overwrite a
-test that is there already (the protocol's, say, when the path is `stage2/best`): give `out=`.
+test that is there already (the protocol's, say): give `out=`. A checkpoint (`stage2/best`, say) is
+evaluated into `out=` only, and `metrics.json` says which weights it measured (`tested_policy`).
 
 `inducement=false` tests an inducement policy with its voice reminder masked, as the no-inducement
 ablation masks it: whether what it learned depends on its calls (the policy is the same; only the
@@ -67,6 +68,18 @@ def silenced(policy: Callable[[TensorDictBase], TensorDictBase], agents: Sequenc
     return act
 
 
+def tested_policy(path: Path, run_dir: Path, best_dir: str = "best") -> dict[str, str | None]:
+    """Which weights an evaluation of `path` measures, recorded as the protocol's test records it
+    (`tested_policy`): the run folder's last policy, stage 2's kept one (`stage2/best`), or another
+    checkpoint, with its path relative to the run."""
+    path, run_dir = path.resolve(), run_dir.resolve()
+    if path == run_dir:
+        return {"policy": "last", "checkpoint": None}
+    rel = path.relative_to(run_dir) if path.is_relative_to(run_dir) else path
+    policy = "best" if rel.parts[:2] == ("stage2", best_dir) else "checkpoint"
+    return {"policy": policy, "checkpoint": str(rel)}
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     argv = list(sys.argv[1:] if argv is None else argv)
     if any(a in ("-h", "--help") for a in argv):
@@ -86,13 +99,22 @@ def main(argv: Sequence[str] | None = None) -> int:
         return 2
 
     try:
-        from inducenav.experiment import load_policy
+        from inducenav.experiment import BEST_DIR, load_policy
     except ImportError as err:
         print(f"error: cannot load runs: inducenav.experiment.load_policy is not available ({err})", file=sys.stderr)
         return 1
     from inducenav.evaluation import evaluate, format_summary
+    from inducenav.evaluation.metrics import write_metrics
 
     policy, scenario, env_config, run_dir = load_policy(path)
+    tested = tested_policy(path, Path(run_dir), BEST_DIR)
+    if "out" not in opts and tested["policy"] != "last":
+        print(
+            f"error: {str(path)!r} is a checkpoint, not the run folder: give out=<dir> (<run dir>/test is the "
+            "run's own test, of its last policy; benchmarks/best_policy.py tests stage2/best into test_best/)",
+            file=sys.stderr,
+        )
+        return 2
     if "inducement" in opts:
         env_config = env_config.replace(inducement={"enabled": opts["inducement"]})
     if opts.get("mute"):
@@ -126,6 +148,8 @@ def main(argv: Sequence[str] | None = None) -> int:
         bootstrap=opts.get("bootstrap", 2000),
         threads=opts.get("threads", 1),
     )
+    metrics["tested_policy"] = tested
+    write_metrics(metrics, out / "metrics.json")
     print(format_summary(metrics))
     print(f"wrote {out}")
     return 0

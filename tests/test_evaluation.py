@@ -258,6 +258,14 @@ def test_the_cli_evaluates_a_run_into_its_test_folder(tmp_path, monkeypatch, cap
     assert muted["inducement_enabled"] is False and muted["voice_reminders_target"]["mean"] == 0.0
     assert main([str(tmp_path), "inducement=sometimes"]) == 2
     assert "inducement" in capsys.readouterr().err
+    assert json.loads((tmp_path / "elsewhere" / "metrics.json").read_text())["tested_policy"]["policy"] == "last"
+    # A checkpoint is not the run's last policy: it needs out=, and its metrics say which weights they are of.
+    (tmp_path / "stage2" / "best").mkdir(parents=True)
+    assert main([str(tmp_path / "stage2" / "best"), "episodes=2", "gif=false"]) == 2
+    assert "is a checkpoint, not the run folder: give out=<dir>" in capsys.readouterr().err
+    assert main([str(tmp_path / "stage2" / "best"), f"out={tmp_path / 'kept'}", "episodes=2", "gif=false"]) == 0
+    kept = json.loads((tmp_path / "kept" / "metrics.json").read_text())["tested_policy"]
+    assert kept == {"policy": "best", "checkpoint": "stage2/best"}
     # mute=0: only the target is silenced; the others still call.
     assert main([str(tmp_path), f"out={tmp_path / 'target'}", "episodes=7", "gif=false", "mute=0"]) == 0
     target = json.loads((tmp_path / "target" / "metrics.json").read_text())
