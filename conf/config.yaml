@@ -29,7 +29,7 @@ protocol:
 
 hydra:
   run:
-    dir: runs/${name}/${now:%Y-%m-%d_%H-%M-%S}
+    dir: ${inducenav_run_dir:${resume},${name},${now:%Y-%m-%d_%H-%M-%S}}   # runs/<name>/<time>; resume=<run>: <run>/resumes/<time>
   sweep:
     dir: multirun/${now:%Y-%m-%d_%H-%M-%S}
     subdir: ${hydra.job.num}_${name}_seed${seed}

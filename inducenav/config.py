@@ -9,7 +9,9 @@ before anything is built.
 from __future__ import annotations
 
 import dataclasses
+import tempfile
 from dataclasses import field
+from pathlib import Path
 from typing import Any
 
 from hydra.core.config_store import ConfigStore
@@ -110,7 +112,20 @@ def register_configs() -> None:
     ConfigStore.instance().store(name="inducenav_schema", node=InduceNavConfig)
 
 
+def hydra_run_dir(resume: str | None, name: str, stamp: str) -> str:
+    """Hydra's run folder (`hydra.run.dir`): a new run's `runs/<name>/<time>`; for `resume=<run>`,
+    `<run>/resumes/<time>`, so each resumed process's `.hydra/` and log stay with the run it continued
+    (not in a new `runs/default/<time>` of their own). A `resume=` that names no run folder is refused
+    as the run starts; Hydra's folder for it goes to the system's temporary directory, not into that path."""
+    if not resume:
+        return f"runs/{name}/{stamp}"
+    if (Path(resume) / "config.yaml").is_file():
+        return f"{resume}/resumes/{stamp}"
+    return str(Path(tempfile.gettempdir()) / f"inducenav-refused-resume-{stamp}")
+
+
 register_configs()
+OmegaConf.register_new_resolver("inducenav_run_dir", hydra_run_dir, replace=True)
 
 
 def to_objects(cfg: DictConfig) -> dict[str, Any]:
@@ -153,6 +168,9 @@ def validate(cfg, env, algo, model, curiosity, imitation, budget, protocol) -> N
     from inducenav.sim.scenario import load_scenario
 
     load_scenario(scenario_source(cfg), env)  # raises ScenarioError naming the problem
+    for key in ("num_envs", "stage1_frames", "test_episodes", "checkpoint_interval"):
+        if getattr(budget, key) <= 0:
+            raise ConfigError(f"budget.{key}={getattr(budget, key)!r} must be > 0")
     algo.validate(budget.num_envs)
     model.validate()
     curiosity.validate()
@@ -197,9 +215,6 @@ def validate(cfg, env, algo, model, curiosity, imitation, budget, protocol) -> N
         raise ConfigError(f"protocol.stage1_spawn={protocol.stage1_spawn!r} is not allowed: one of {SPAWN_VARIANTS}")
     if cfg.seed < 0:
         raise ConfigError(f"seed={cfg.seed!r} must be >= 0 (numpy's generators take no negative seed)")
-    for key in ("num_envs", "stage1_frames", "test_episodes", "checkpoint_interval"):
-        if getattr(budget, key) <= 0:
-            raise ConfigError(f"budget.{key}={getattr(budget, key)!r} must be > 0")
     if budget.stage2_episodes < 0:
         raise ConfigError(f"budget.stage2_episodes={budget.stage2_episodes!r} must be >= 0")
     if cfg.device not in ("cpu", "cuda") and not str(cfg.device).startswith("cuda:"):

@@ -102,6 +102,8 @@ def make_loggers(cfg: DictConfig, run_dir: Path) -> list:
 def load_run_config(run_dir: Path) -> DictConfig:
     """The saved config of a run folder, checked against the schema."""
     path = run_dir / "config.yaml"
+    if not run_dir.exists():
+        raise ConfigError(f"resume={str(run_dir)!r} does not exist")
     if not path.exists():
         raise ConfigError(f"resume={str(run_dir)!r}: no config.yaml there; is it a run folder?")
     return OmegaConf.merge(OmegaConf.structured(InduceNavConfig), OmegaConf.load(path))
@@ -178,6 +180,8 @@ TEST_SEED_OFFSET = 1_000_003
 #: Stage 2's validation episodes draw from `cfg.seed + VALIDATION_SEED_OFFSET`: neither training's nor the test's.
 VALIDATION_SEED_OFFSET = 2_000_003
 LOCK_FILE = ".lock"
+#: Under the first stage's folder of an `init_from=` run: the checkpoint it started from.
+STARTED_FROM_FILE = "started_from.json"
 #: Under `stage2/`: the checkpoint that scored best on the validation episodes (`Validation`).
 BEST_DIR = "best"
 
@@ -288,18 +292,24 @@ def _run_protocol(cfg: DictConfig, run_dir: Path, trainer, objs: dict, init: Pat
             criterion=budget.validation_criterion,
         )
     last_checkpoints = init
+    finished = []  # the parts an earlier process had finished, not redone
     try:
         for stage, stage_env, frames, episodes in stages:
             stage_dir = run_dir / stage
             checkpoints = stage_dir / "checkpoints"
             if (stage_dir / RESULT_FILE).exists():  # finished: not redone
                 last_checkpoints = checkpoints
+                finished.append(stage)
                 continue
             if last_checkpoints is not None and not has_checkpoint(checkpoints):
                 try:
                     # Start from the end of the previous stage, with its random state when it is this run's
                     # own (so a run restarted between its stages draws what it would have drawn).
-                    trainer.load(last_checkpoints, rng=last_checkpoints is not init)
+                    loaded = trainer.load(last_checkpoints, rng=last_checkpoints is not init)
+                    if last_checkpoints is init:  # which of the source's checkpoints, as it was then
+                        source = {"init_from": cfg.init_from, "checkpoint": str(loaded)}
+                        _write_json(stage_dir / STARTED_FROM_FILE, source)
+                        print(f"{stage} starts from {loaded}")
                 except CheckpointError as error:
                     if last_checkpoints is not init:
                         raise
@@ -357,7 +367,11 @@ def _run_protocol(cfg: DictConfig, run_dir: Path, trainer, objs: dict, init: Pat
                 for key in ("success_rate", "convergence_time", "collisions_per_50_episodes", "voice_reminders_target"):
                     if isinstance(metrics.get(key), dict) and metrics[key].get("mean") is not None:
                         logger.log_scalar(f"test/{key}", float(metrics[key]["mean"]), step=trainer.counters["frames"])
+        else:
+            finished.append("test")
         metrics = json.loads((test_dir / "metrics.json").read_text())
+        if len(finished) == len(stages) + 1:
+            print(f"{run_dir}: {', '.join(finished)} were already done; nothing to resume")
         return float(metrics["success_rate"]["mean"])
     finally:
         for logger in trainer.loggers:

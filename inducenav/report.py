@@ -57,6 +57,7 @@ KEPT_POLICY_TEST_DIR = "test_best"
 #: report reads and the figures, not checkpoints, per-episode CSVs or GIFs.
 COMMITTED_RUN_PARTS = (
     "config.yaml", "meta.json", "stage1/result.json", "stage2/result.json",
+    "stage1/started_from.json", "stage2/started_from.json",
     "test/metrics.json", "test/figures", "logs/csv",
     f"{KEPT_POLICY_TEST_DIR}/metrics.json", f"{KEPT_POLICY_TEST_DIR}/figures",
 )  # fmt: skip
@@ -637,9 +638,13 @@ def build_report(paths: Sequence[str | Path], out: str | Path, policy: str = "la
     `policy` chooses each run's test: "last" (the protocol's, `test/`) or "best" (stage 2's kept policy)."""
     if policy not in POLICIES:
         raise UsageError(f"policy={policy!r} is not one of {', '.join(POLICIES)}")
+    found = find_runs(paths)
+    if not found:
+        shown = ", ".join(repr(str(p)) for p in paths)
+        raise UsageError(f"no run folders (a folder holding config.yaml) at or below {shown}")
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
-    runs = [load_run(p, policy) for p in find_runs(paths)]
+    runs = [load_run(p, policy) for p in found]
     exps, duplicates = group(runs)
     figures = {}
     for metric, label, unit, scale in COMPARED[:3]:

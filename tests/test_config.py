@@ -139,6 +139,7 @@ def test_an_unknown_group_option_fails():
         ("algo.time_horizon=64", ConfigError, r"algo.time_horizon=64 must divide .* = 2048 / 64 = 32"),
         ("algo.time_horizon=-1", ConfigError, r"algo.time_horizon=-1 must be >= 0"),
         ("budget.stage1_frames=0", ConfigError, "budget.stage1_frames=0"),
+        ("budget.num_envs=0", ConfigError, r"budget.num_envs=0 must be > 0"),
         ("protocol.stage1_spawn=sometimes", ConfigError, "protocol.stage1_spawn"),
         ("env.spawn=random", ConfigError, r"env.spawn='random' is not read .* protocol.stage1_spawn=random instead"),
         ("protocol.stage1=false", ConfigError, r"protocol.stage1=false skips stage 1.*set init_from="),
@@ -184,3 +185,26 @@ def test_scenario_path_loads_any_file(tmp_path):
     )
     objs = to_objects(composed(f"scenario.path={room}"))
     assert objs["scenario"] == str(room)
+
+
+@pytest.mark.parametrize(
+    "overrides,expected",
+    [
+        (["+experiment=s3_inducement"], r"runs/s3_inducement/\d{4}-\d\d-\d\d_\d\d-\d\d-\d\d"),
+        (["resume=RUN"], r"RUN/resumes/\d{4}-\d\d-\d\d_\d\d-\d\d-\d\d"),
+        (["resume=RUN/nowhere"], r".*/inducenav-refused-resume-\d{4}-\d\d-\d\d_\d\d-\d\d-\d\d"),
+    ],
+)
+def test_hydra_writes_a_resumed_process_into_the_run_it_continues(overrides, expected, tmp_path):
+    import re
+
+    from hydra.core.hydra_config import HydraConfig
+
+    (tmp_path / "config.yaml").write_text("name: old\n")  # a run folder
+    overrides = [o.replace("RUN", str(tmp_path)) for o in overrides]
+    expected = expected.replace("RUN", re.escape(str(tmp_path)))
+
+    with initialize_config_dir(config_dir=CONF, version_base="1.3"):
+        cfg = compose(config_name="config", overrides=overrides, return_hydra_config=True)
+        HydraConfig.instance().set_config(cfg)  # what hydra.main does before it makes the folder
+        assert re.fullmatch(expected, cfg.hydra.run.dir)

@@ -344,6 +344,20 @@ def test_bad_override_on_the_command_line_fails_before_training(tmp_path):
     assert not (tmp_path / "run" / "stage1").exists()
 
 
+def test_a_bad_resume_on_the_command_line_says_so_without_a_traceback(tmp_path):
+    out = subprocess.run(
+        [sys.executable, "-m", "inducenav", f"resume={tmp_path / 'nowhere'}"],
+        capture_output=True,
+        text=True,
+        timeout=120,
+        cwd=tmp_path,
+    )
+    assert out.returncode != 0
+    assert f"ConfigError: resume='{tmp_path / 'nowhere'}' does not exist" in out.stderr
+    assert "Traceback" not in out.stderr
+    assert not (tmp_path / "runs").exists() and not (tmp_path / "nowhere").exists()  # no stray folder
+
+
 def test_resume_refuses_overrides_it_would_ignore(tmp_path):
     from inducenav.experiment import check_resume_overrides
     from inducenav.sim import ConfigError
@@ -395,6 +409,10 @@ def test_init_from_starts_the_first_stage_from_another_runs_weights(smoke_run, t
     # The saved config names the source absolutely, so a resume from another directory finds it.
     saved = OmegaConf.load(tmp_path / "continued" / "config.yaml")
     assert saved.init_from == str(run_dir.resolve())
+    # Which of the source's checkpoints it started from, as the source was then.
+    started = json.loads((tmp_path / "continued" / "stage1" / "started_from.json").read_text())
+    newest = sorted((run_dir / "stage2" / "checkpoints").glob("checkpoint-*"))[-1]
+    assert Path(started["checkpoint"]).resolve() == newest.resolve()
 
 
 def test_best_policy_benchmark_tests_the_kept_policy_as_the_protocol_tests(smoke_run, load_benchmark, capsys, tmp_path):

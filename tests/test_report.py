@@ -244,6 +244,10 @@ def test_the_cli(runs, tmp_path, capsys):
     assert "unknown option 'outt'" in capsys.readouterr().err
     assert main([str(tmp_path / "nowhere")]) == 2
     assert "does not exist" in capsys.readouterr().err
+    (tmp_path / "empty").mkdir()
+    assert main([str(tmp_path / "empty"), f"out={tmp_path / 'r2'}"]) == 2
+    assert "no run folders (a folder holding config.yaml) at or below" in capsys.readouterr().err
+    assert not (tmp_path / "r2").exists()
     assert main([]) == 2
 
 

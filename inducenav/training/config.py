@@ -48,6 +48,8 @@ class AlgoConfig:
     def validate(self, num_envs: int) -> None:
         from inducenav.objectives.advantage import ADVANTAGE_NORMALIZATIONS
 
+        if num_envs < 1:
+            raise ConfigError(f"the number of environments ({num_envs}) must be >= 1")
         if self.advantage_normalization not in ADVANTAGE_NORMALIZATIONS:
             raise ConfigError(
                 f"algo.advantage_normalization={self.advantage_normalization!r} is not allowed: "
