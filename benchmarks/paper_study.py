@@ -156,7 +156,8 @@ def run_one(name: str, seed: int, budget: str, work: Path, extra: list[str]) -> 
     run_dir = work / f"{name}_seed{seed}"
     if (run_dir / "test" / "metrics.json").exists():
         return {"experiment": name, "seed": seed, "run_dir": str(run_dir), "skipped": "already finished"}
-    if (run_dir / "config.yaml").exists():
+    resumed = (run_dir / "config.yaml").exists()
+    if resumed:
         command = [sys.executable, "-m", "inducenav", f"resume={run_dir}", "progress=false"]
     else:
         command = [
@@ -170,7 +171,7 @@ def run_one(name: str, seed: int, budget: str, work: Path, extra: list[str]) -> 
     print(f"[study] {name} seed {seed}: exit {result.returncode} after {wall / 60:.1f} min", flush=True)
     record = {"experiment": name, "seed": seed, "run_dir": str(run_dir), "returncode": result.returncode}
     record["wall_s"] = wall
-    if command[2].startswith("resume="):
+    if resumed:
         record["resumed"] = True  # wall_s is this process's only; each stage's result.json has the stage's whole
     return record
 

@@ -68,18 +68,6 @@ def silenced(policy: Callable[[TensorDictBase], TensorDictBase], agents: Sequenc
     return act
 
 
-def tested_policy(path: Path, run_dir: Path, best_dir: str = "best") -> dict[str, str | None]:
-    """Which weights an evaluation of `path` measures, recorded as the protocol's test records it
-    (`tested_policy`): the run folder's last policy, stage 2's kept one (`stage2/best`), or another
-    checkpoint, with its path relative to the run."""
-    path, run_dir = path.resolve(), run_dir.resolve()
-    if path == run_dir:
-        return {"policy": "last", "checkpoint": None}
-    rel = path.relative_to(run_dir) if path.is_relative_to(run_dir) else path
-    policy = "best" if rel.parts[:2] == ("stage2", best_dir) else "checkpoint"
-    return {"policy": policy, "checkpoint": str(rel)}
-
-
 def main(argv: Sequence[str] | None = None) -> int:
     argv = list(sys.argv[1:] if argv is None else argv)
     if any(a in ("-h", "--help") for a in argv):
@@ -99,7 +87,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         return 2
 
     try:
-        from inducenav.experiment import BEST_DIR, load_policy
+        from inducenav.experiment import load_policy, tested_policy
     except ImportError as err:
         print(f"error: cannot load runs: inducenav.experiment.load_policy is not available ({err})", file=sys.stderr)
         return 1
@@ -107,7 +95,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     from inducenav.evaluation.metrics import write_metrics
 
     policy, scenario, env_config, run_dir = load_policy(path)
-    tested = tested_policy(path, Path(run_dir), BEST_DIR)
+    tested = tested_policy(path, Path(run_dir))
     if "out" not in opts and tested["policy"] != "last":
         print(
             f"error: {str(path)!r} is a checkpoint, not the run folder: give out=<dir> (<run dir>/test is the "

@@ -240,6 +240,16 @@ def protocol_test(
     return metrics
 
 
+def tested_policy(path: Path, run_dir: Path) -> dict[str, str | None]:
+    """Which weights an evaluation of `path` (the run folder or one of its checkpoints) measures, in the
+    protocol test's `tested_policy` form: the run's last policy, stage 2's kept one, or another checkpoint."""
+    if path.resolve() == run_dir.resolve():
+        return {"policy": "last", "checkpoint": None}
+    checkpoint = _relative_to(path, run_dir)
+    policy = "best" if Path(checkpoint).parts[:2] == ("stage2", BEST_DIR) else "checkpoint"
+    return {"policy": policy, "checkpoint": checkpoint}
+
+
 def run_experiment(cfg: DictConfig, run_dir: str | Path) -> float:
     """Run (or resume) the protocol; returns the test success rate (the sweepers' objective)."""
     run_dir = Path(run_dir)

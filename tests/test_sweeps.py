@@ -13,6 +13,7 @@ import os
 import subprocess
 import sys
 from pathlib import Path
+from types import SimpleNamespace
 
 import numpy as np
 import pytest
@@ -446,3 +447,19 @@ def test_each_paper_study_invocation_records_its_machine_and_each_run_where_it_r
     # ... and what each run was made with, as Hydra kept it (the default plan adds nothing; the command line, its own)
     assert runs["s3_inducement_seed0"]["overrides"] == ["seed=0"]
     assert runs["s3_inducement_seed1"]["overrides"] == ["seed=1", "curiosity=off"]
+
+
+def test_a_run_the_study_resumes_is_marked_so_its_wall_time_reads_as_partial(study, tmp_path, monkeypatch):
+    commands = []
+
+    def run(command, **kwargs):
+        commands.append(command)
+        return SimpleNamespace(returncode=0)
+
+    monkeypatch.setattr(study.subprocess, "run", run)
+    fresh = study.run_one("s3_inducement", 0, "smoke", tmp_path, [])
+    (tmp_path / "s3_inducement_seed1").mkdir()
+    (tmp_path / "s3_inducement_seed1" / "config.yaml").write_text("name: s3_inducement\n")  # begun, not finished
+    resumed = study.run_one("s3_inducement", 1, "smoke", tmp_path, [])
+    assert "resumed" not in fresh and resumed["resumed"] is True
+    assert commands[1][3] == f"resume={tmp_path / 's3_inducement_seed1'}"

@@ -436,8 +436,7 @@ class POCATrainer:
             )
         episodes_done = max_episodes is not None and stage_state["episodes"] >= max_episodes
         if stage_state["frames"] >= total_frames or episodes_done:  # killed after its last checkpoint
-            saved = dict(stage_state.get("metrics", {}))
-            return self._stage_metrics(saved, stage_state, validation, best, float(stage_state.get("wall_time_s", 0.0)))
+            return self._stage_metrics(dict(stage_state.get("metrics", {})), stage_state, validation, best)
         # A resumed run continues its saved episodes; an old checkpoint without them gets fresh ones
         # from a seed that differs per iteration (so no spawn sequence repeats).
         env = self.make_env(env_config, seed=self.seed + stage_state["iterations"])
@@ -503,7 +502,7 @@ class POCATrainer:
             collector.shutdown()
         stage_state["wall_time_s"] = earlier_s + time.perf_counter() - began
         runner.save(stage_state["iterations"], force=True)
-        return self._stage_metrics(metrics, stage_state, validation, best, earlier_s + time.perf_counter() - began)
+        return self._stage_metrics(metrics, stage_state, validation, best)
 
     @staticmethod
     def _stage_metrics(
@@ -511,12 +510,11 @@ class POCATrainer:
         stage_state: dict,
         validation: Validation | None,
         best: RunCheckpointer | None,
-        stage_s: float,
     ) -> dict[str, float]:
-        """The stage's result: its last iteration's metrics, which policy validation kept, and `stage_s`,
-        the stage's seconds in every process that trained it (`time/stage_s`; what a killed process did
-        after its last checkpoint, and then did again, is counted once)."""
-        metrics["time/stage_s"] = stage_s
+        """The stage's result: its last iteration's metrics, which policy validation kept, and the stage's
+        seconds up to its last checkpoint in every process that trained it (`time/stage_s`; what a killed
+        process did after its last checkpoint, and then did again, is counted once)."""
+        metrics["time/stage_s"] = float(stage_state.get("wall_time_s", 0.0))
         if best is not None and stage_state.get("best_score") is not None:
             metrics["best/iteration"] = float(stage_state["best_iteration"])
             metrics[f"best/{validation.criterion}_rate"] = stage_state["best_score"][0]
