@@ -82,11 +82,14 @@ def test_each_finding_fails_the_way_its_text_says():
     data[("s2_2", "inducement")]["convergence_time"] = summ(30.0, 0.0)
     data[("s2_2", "non_inducement")]["convergence_time"] = summ(30.0, 0.0)
     assert by_start(data, "S2-2")["verdict"] == FAILS
-    # S3: the thresholds, on the means.
+    # S3: the thresholds, on the means, then the intervals apart.
     data[("s3", "inducement")]["success_rate"] = summ(0.65, 0.01)
     assert by_start(data, "S3")["verdict"] == FAILS
-    data[("s3", "inducement")]["success_rate"] = summ(0.858, 0.3)
+    data[("s3", "inducement")]["success_rate"] = summ(0.858, 0.3)  # [0.558, 1.158] clear of [0.0145, 0.0345]
     assert by_start(data, "S3")["verdict"] == HOLDS and "past the 80% aim" in by_start(data, "S3")["ours"]
+    data[("s3", "inducement")]["success_rate"] = summ(0.70, 0.69)  # [0.01, 1.39] meets [0.0145, 0.0345]
+    assert by_start(data, "S3")["verdict"] == DIRECTION_ONLY
+    data[("s3", "inducement")]["success_rate"] = summ(0.858, 0.3)
     data[("s3", "non_inducement")]["success_rate"] = summ(0.11, 0.01)
     assert by_start(data, "S3")["verdict"] == FAILS
     # Fig. 9: S2-1 above S2-2 breaks the order; touching intervals weaken it.
@@ -94,6 +97,15 @@ def test_each_finding_fails_the_way_its_text_says():
     assert by_start(data, "Fig. 9")["verdict"] == FAILS
     data[("s2_1", "inducement")]["voice_reminders_target"] = summ(1.45, 0.1)
     assert by_start(data, "Fig. 9")["verdict"] == DIRECTION_ONLY
+
+
+def test_a_mean_that_is_not_a_number_cannot_be_checked():
+    # A NaN compares false both ways: read as a measurement it would turn S1's "no gain" into "holds".
+    data = paperlike()
+    data[("s1", "inducement")]["convergence_time"] = summ(float("nan"))
+    data[("s3", "non_inducement")]["success_rate"] = summ(float("nan"))
+    assert by_start(data, "S1: inducement")["verdict"] == MISSING
+    assert by_start(data, "S3")["verdict"] == MISSING
 
 
 @pytest.mark.parametrize("absent", [("s1", "ideal"), ("s2_2", "inducement"), ("s3", "non_inducement")])

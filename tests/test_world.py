@@ -150,6 +150,19 @@ def test_convergence_and_arrival_times():
     np.testing.assert_allclose(ep["path_length"][0], [1.54, 0.0], atol=1e-9)
 
 
+@pytest.mark.parametrize("episode_length,success", [(1.2, True), (1.1, False)])
+def test_a_group_that_first_converges_at_the_limit_has_not_succeeded(episode_length, success):
+    # As above, agent 0 reaches its goal on step 11 (1.1 s): one step before a 1.2 s limit it is a
+    # success; on the 1.1 s limit's own last step it is not ("before the limit"), and the time is the cap.
+    w = make_world([((0.0, 0.0, 0.0), (2.0, 0.0)), ((3.0, 3.0, 0.0), (3.0, 3.0))], episode_length=episode_length)
+    r = None
+    while r is None or not r.truncated[0]:
+        r = w.step(act(w, linear=[1, 0]))
+    ep = r.episodes
+    assert ep["success"][0] == success
+    assert ep["convergence_time"][0] == pytest.approx(1.1 if success else episode_length)
+
+
 def test_episode_truncates_at_the_time_limit_and_failed_convergence_is_30s():
     w = make_world([((0.0, 0.0, 0.0), FAR)])
     for _ in range(299):

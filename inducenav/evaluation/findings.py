@@ -7,9 +7,11 @@ direction only* when the means go the paper's way but the intervals overlap (mor
 could settle it), and it *does not hold* otherwise. S1's "no gain" is a claim of no effect, so it is
 read the other way round: it holds unless inducement is faster with the intervals apart (overlapping
 intervals hold, whichever mean is lower; it has no "direction only"). A finding that needs an
-experiment the study did not run (or did not test) *cannot be checked*. The S3 thresholds are the
-project's goal for this study (at most 10% success without inducement, at least 66% with it; the
-paper had 2.45% and 66.2%).
+experiment the study did not run (or did not test) *cannot be checked*, as does one whose mean is
+missing or not a number. S3's finding is read against the project's goal for this study (mean success
+at most 10% without inducement, at least 66% with it; the paper had 2.45% and 66.2%): it holds when
+both means meet their thresholds and the two intervals do not overlap, in direction only when the means
+meet them but the intervals overlap, and does not hold otherwise.
 
 Why by interval overlap rather than a test statistic: the report's intervals are either Student's t
 over seeds or a bootstrap over one seed's episodes, and both kinds meet in one comparison; disjoint
@@ -18,6 +20,7 @@ over seeds or a bootstrap over one seed's episodes, and both kinds meet in one c
 
 from __future__ import annotations
 
+import math
 from collections.abc import Callable, Mapping, Sequence
 from typing import Any
 
@@ -51,8 +54,11 @@ def worst(verdicts: Sequence[str]) -> str:
 
 
 def _get(summaries: Summaries, situation: str, variant: str, metric: str) -> Summary | None:
+    """The summary, or None where there is none or its mean is missing or not finite (nothing to compare)."""
     summ = summaries.get((situation, variant), {}).get(metric)
-    return summ if summ is not None and summ.get("mean") is not None else None
+    if summ is None or summ.get("mean") is None or not math.isfinite(summ["mean"]):
+        return None
+    return summ
 
 
 def _text(summ: Summary, metric: str) -> str:
@@ -122,7 +128,9 @@ def _s3_success(summaries: Summaries) -> tuple[str, str]:
     met = non["mean"] <= S3_NON_INDUCEMENT_MAX and ind["mean"] >= S3_INDUCEMENT_MIN
     aim = "; past the 80% aim" if ind["mean"] >= S3_INDUCEMENT_AIM else ""
     ours = f"success {_text(non, 'success_rate')} (non-inducement) vs {_text(ind, 'success_rate')} (inducement){aim}"
-    return (HOLDS if met else FAILS), ours
+    if not met:
+        return FAILS, ours
+    return (HOLDS if non["ci_high"] < ind["ci_low"] else DIRECTION_ONLY), ours
 
 
 def _short(situation: str) -> str:
@@ -166,7 +174,7 @@ FINDINGS = (
     (
         "S3: inducement makes convergence possible (paper: 66.2% vs 2.45%)",
         f"mean success at most {S3_NON_INDUCEMENT_MAX:.0%} without inducement and at least "
-        f"{S3_INDUCEMENT_MIN:.0%} with it",
+        f"{S3_INDUCEMENT_MIN:.0%} with it, the intervals apart",
         _s3_success,
     ),
     (

@@ -326,7 +326,10 @@ class World:
         group_reward = np.where(all_on_goal, 0.0, rewards.group_penalty_per_second * c.dt)
         self.t += 1
         self._record_arrivals(on_goal)
-        self.converge_step = np.where((self.converge_step < 0) & all_on_goal, self.t, self.converge_step)
+        # ENV_SPEC: success is every agent on its goal at one moment *before* the limit; the state after
+        # the last decision is at the limit itself (a time of 30 s reads as "never" too).
+        converged_now = (self.converge_step < 0) & all_on_goal & (self.t < self.max_steps)
+        self.converge_step = np.where(converged_now, self.t, self.converge_step)
         self.steps_since_reminder += 1
         self.episode_return += reward
         self.group_return += group_reward
