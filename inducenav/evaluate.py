@@ -47,7 +47,7 @@ OPTIONS = {
     "num_envs": (positive_int, "environments stepped together, default 250"),
     "trajectories": (nonnegative_int, "episodes whose paths are drawn, default 20"),
     "gif": (parse_bool, "true|false, default true"),
-    "bootstrap": (nonnegative_int, "bootstrap resamples, default 2000"),
+    "bootstrap": (positive_int, "bootstrap resamples (>= 1: the 95% interval needs them), default 2000"),
     "threads": (positive_int, "torch CPU threads while the episodes run, default 1"),
     "inducement": (parse_bool, "true|false, default as the run trained; false masks the voice reminder"),
     "mute": (agent_list, "agent indices, e.g. 0 or 1,2, whose voice reminder is silenced; default none"),

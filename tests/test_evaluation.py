@@ -156,6 +156,8 @@ def test_the_bootstrap_interval_brackets_the_mean_and_shrinks_with_more_episodes
     assert width(large) < width(small) / 3
     records = fake(50)
     assert aggregate(records, seed=3) == aggregate(records, seed=3) != aggregate(records, seed=4)
+    with pytest.raises(ValueError, match="bootstrap=0"):
+        aggregate(records, bootstrap=0)  # it gave intervals of zero width, as if exact
 
 
 @pytest.fixture(scope="module")
@@ -219,6 +221,8 @@ def test_bad_command_lines_give_clear_errors(tmp_path, capsys):
     assert "bad value for episodes: 'ten'" in capsys.readouterr().err
     assert main([str(tmp_path), "deterministic=maybe"]) == 2
     assert "deterministic" in capsys.readouterr().err
+    assert main([str(tmp_path), "bootstrap=0"]) == 2  # no resamples: intervals of zero width
+    assert "bad value for bootstrap: '0'" in capsys.readouterr().err
     assert main([str(tmp_path / "nowhere")]) == 2
     assert "does not exist" in capsys.readouterr().err
     assert main([]) == 2

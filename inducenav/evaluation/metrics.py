@@ -103,6 +103,9 @@ def aggregate(
     """
     if not records:
         raise ValueError("no episodes to aggregate")
+    if bootstrap < 1:
+        # With none, every interval would be the mean alone: read as exact by whoever compares them.
+        raise ValueError(f"bootstrap={bootstrap!r}: the 95% intervals need at least 1 resample")
     n = len(records)
     N = n_agents_of(records) if n_agents is None else int(n_agents)
     success = column(records, "success")
@@ -137,11 +140,8 @@ def aggregate(
     names = list(means)
     X = np.stack([means[k] for k in names] + [a for pair in ratios.values() for a in pair], axis=1)  # [n, k]
     rng = np.random.default_rng(seed)
-    if bootstrap > 0:
-        W = rng.multinomial(n, np.full(n, 1.0 / n), size=bootstrap).astype(np.float64)  # [B, n]
-        sums = W @ X  # [B, k]
-    else:
-        sums = np.zeros((0, X.shape[1]))
+    W = rng.multinomial(n, np.full(n, 1.0 / n), size=bootstrap).astype(np.float64)  # [B, n]
+    sums = W @ X  # [B, k]
     totals = X.sum(0)
     metrics: dict[str, Any] = {}
     constant = (X == X[:1]).all(0)  # a constant metric gets its value as interval, free of round-off
