@@ -61,14 +61,18 @@ def runs(tmp_path):
 
 
 def test_t_quantiles():
-    assert t_quantile(1) == 12.7062 and t_quantile(30) == 2.0423
-    assert t_quantile(60) == pytest.approx(2.000298, abs=1e-4)
-    assert t_quantile(120) == pytest.approx(1.979930, abs=1e-4)
-    assert t_quantile(10**6) == pytest.approx(1.959964, abs=1e-5)
+    # Student's t_{0.975}: scipy.stats.t.ppf(0.975, df) to ten decimals.
+    assert t_quantile(1) == pytest.approx(12.7062047362, abs=1e-10)
+    assert t_quantile(2) == pytest.approx(4.3026527297, abs=1e-10)  # four decimals gave 4.3027
+    assert t_quantile(30) == pytest.approx(2.0422724563, abs=1e-10)
+    assert t_quantile(31) == pytest.approx(2.0395134464, abs=2e-6)
+    assert t_quantile(60) == pytest.approx(2.0002978220, abs=2e-6)
+    assert t_quantile(120) == pytest.approx(1.9799304051, abs=2e-6)
+    assert t_quantile(10**6) == pytest.approx(1.9599663568, abs=2e-6)
     with pytest.raises(ValueError):
         t_quantile(0)
     ci = t_interval([1.0, 2.0, 3.0])
-    assert ci["mean"] == 2.0 and ci["ci_high"] - 2.0 == pytest.approx(4.3027 * 1.0 / math.sqrt(3))
+    assert ci["mean"] == 2.0 and ci["ci_high"] - 2.0 == pytest.approx(4.3026527297 * 1.0 / math.sqrt(3), abs=1e-9)
 
 
 def test_the_report_of_fake_runs_has_the_right_means_and_intervals(runs, tmp_path):
@@ -81,9 +85,9 @@ def test_the_report_of_fake_runs_has_the_right_means_and_intervals(runs, tmp_pat
     ind = rows["s3_inducement"]
     assert ind["situation"] == "s3" and ind["variant"] == "inducement"
     assert ind["seeds"] == [0, 1, 2] and ind["seeds_tested"] == [0, 1] and ind["missing"] == [str(missing)]
-    # By hand: two seeds, df 1, t = 12.7062; half width = t * sd / sqrt(2), sd = |a - b| / sqrt(2).
+    # By hand: two seeds, df 1, t = 12.7062047362; half width = t * sd / sqrt(2), sd = |a - b| / sqrt(2).
     for key, a, b in (("success_rate", 0.6, 0.7), ("convergence_time", 20.0, 18.0), ("voice_reminders_target", 2, 2.5)):
-        half = 12.7062 * (abs(a - b) / math.sqrt(2)) / math.sqrt(2)
+        half = 12.7062047362 * (abs(a - b) / math.sqrt(2)) / math.sqrt(2)
         m = ind["metrics"][key]
         assert m["method"] == "t" and m["n"] == 2
         assert m["mean"] == pytest.approx((a + b) / 2)
