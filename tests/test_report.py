@@ -301,3 +301,33 @@ def test_learning_curves_join_the_stages_of_the_csv_logs(tmp_path):
     assert result["figures"]["learning_curves"] == "learning_curves.png"
     assert_png(tmp_path / "report" / "learning_curves.png")
     assert "learning_curves.png" in (tmp_path / "report" / "report.md").read_text()
+
+
+def test_committed_reports_are_made_again_from_the_runs_their_tables_list(tmp_path, monkeypatch, load_benchmark):
+    regenerate = load_benchmark("regenerate_reports")
+    monkeypatch.chdir(tmp_path)
+    study = tmp_path / "results" / "study"
+    make_run(study / "runs", "s1_ideal", 0, "s1", False, fake_metrics(0.9, 8.0, 1.0, 0.0))
+    make_run(study / "runs", "s1_ideal", 1, "s1", False, fake_metrics(0.8, 9.0, 2.0, 0.0))
+    build_report(["results/study/runs"], "results/study/report")
+    report = study / "report" / "report.md"
+    made = report.read_text()
+    assert regenerate.report_command(report, tmp_path) == [
+        "results/study/runs/s1_ideal_seed0",
+        "results/study/runs/s1_ideal_seed1",
+        "out=results/study/report",
+        "policy=last",
+    ]
+    assert "8.50 [" in made  # the two seeds' mean convergence time
+    report.write_text(made.replace("8.50 [", "0.00 ["))  # as if an older report code had written it
+    gone = tmp_path / "results" / "old"  # a study whose runs were never committed
+    make_run(gone / "runs", "s1_ideal", 0, "s1", False, fake_metrics(0.9, 8.0, 1.0, 0.0))
+    build_report(["results/old/runs"], "results/old/report")
+    (gone / "runs" / "s1_ideal_seed0" / "config.yaml").unlink()
+    (gone / "runs" / "s1_ideal_seed0" / "test" / "metrics.json").unlink()
+    (gone / "runs" / "s1_ideal_seed0" / "test").rmdir()
+    (gone / "runs" / "s1_ideal_seed0").rmdir()
+    assert regenerate.report_command(gone / "report" / "report.md", tmp_path) is None
+    monkeypatch.setattr("sys.argv", ["regenerate_reports.py"])
+    assert regenerate.main() == 0
+    assert report.read_text() == made
