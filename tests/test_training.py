@@ -169,18 +169,26 @@ def test_an_infinite_gradient_stops_the_run_naming_the_parameter(max_grad_norm):
     assert all(torch.equal(a, b) for a, b in zip(before, trainer.value_model.parameters(), strict=True))
 
 
-def test_clipping_scales_the_gradients_to_max_grad_norm():
-    """With `max_grad_norm`, the trainer's check clips exactly as `clip_grad_norm_` does."""
-    trainer = tiny_trainer(seed=3)
-    params = [p for g in trainer.optimizer.param_groups for p in g["params"]]
-    reference = [torch.nn.Parameter(p.detach().clone()) for p in params]
-    for i, (p, q) in enumerate(zip(params, reference, strict=True)):
-        p.grad = torch.full_like(p, float(i + 1))
+def test_clipping_scales_the_policys_and_the_curiositys_gradients_each_to_max_grad_norm():
+    """With `max_grad_norm`, the policy (actor and critic) is clipped as `clip_grad_norm_` clips it alone,
+    and the curiosity model on its own: its gradients, here 100 times larger, leave the policy's step as
+    it would be without them (one norm over both scaled it by about 1/60 on a real minibatch)."""
+    trainer = tiny_trainer("on", seed=3)
+    policy, icm = trainer.clipping_groups()
+    assert {id(p) for p in policy + icm} == {id(p) for g in trainer.optimizer.param_groups for p in g["params"]}
+    assert {id(p) for p in icm} == {id(p) for p in trainer.icm.parameters()}
+    for group, scale in ((policy, 1.0), (icm, 100.0)):
+        for i, p in enumerate(group):
+            p.grad = torch.full_like(p, scale * (i + 1))
+    reference = [torch.nn.Parameter(p.detach().clone()) for p in policy]
+    for p, q in zip(policy, reference, strict=True):
         q.grad = p.grad.clone()
-    torch.nn.utils.clip_grad_norm_(reference, 1e-3)
+    torch.nn.utils.clip_grad_norm_(reference, 1e-3)  # the policy alone
+    expected = [q.grad for q in reference]
     trainer._check_gradients(0, 1e-3)
-    assert all(torch.equal(p.grad, q.grad) for p, q in zip(params, reference, strict=True))
-    assert float(torch.nn.utils.get_total_norm([p.grad for p in params])) == pytest.approx(1e-3, rel=1e-4)
+    assert all(torch.allclose(p.grad, e, rtol=1e-6, atol=0) for p, e in zip(policy, expected, strict=True))
+    for group in (policy, icm):
+        assert float(torch.nn.utils.get_total_norm([p.grad for p in group])) == pytest.approx(1e-3, rel=1e-4)
 
 
 def test_the_time_horizon_reaches_the_returns():

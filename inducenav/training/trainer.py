@@ -606,11 +606,7 @@ class POCATrainer:
                 total = sum(terms.values())
                 self.optimizer.zero_grad(set_to_none=True)
                 total.backward()
-                self._check_gradients(iteration)
-                if algo.max_grad_norm > 0:
-                    torch.nn.utils.clip_grad_norm_(
-                        [p for g in self.optimizer.param_groups for p in g["params"]], algo.max_grad_norm
-                    )
+                self._check_gradients(iteration, algo.max_grad_norm)
                 self.optimizer.step()
                 if self.icm is not None:
                     self.icm.mark_updated()
@@ -643,18 +639,29 @@ class POCATrainer:
                     "the run stops and its last checkpoint is kept"
                 )
 
+    def clipping_groups(self) -> list[list[torch.nn.Parameter]]:
+        """The parameters `algo.max_grad_norm` clips together: the policy's (actor and critic), and the
+        curiosity model's on their own. Its loss (x `curiosity.loss_multiplier`) has far larger gradients
+        (norm 29.5 against the policy's 0.11 on one S1 minibatch of a fresh trainer), so one norm over both
+        would have scaled the policy's step at `max_grad_norm=0.5` by 0.017 instead of leaving it whole."""
+        groups = [[*self.actor_network.parameters(), *self.value_model.parameters()]]
+        if self.icm is not None:
+            groups.append(list(self.icm.parameters()))
+        return groups
+
     def _check_gradients(self, iteration: int, max_grad_norm: float = 0.0) -> None:
-        """Stop on a non-finite gradient, then clip to `max_grad_norm` (0: no clipping).
+        """Stop on a non-finite gradient, then clip each of `clipping_groups` to `max_grad_norm` (0: none).
 
         One norm over every gradient finds it (a non-finite gradient makes the norm non-finite); only
         then are the parameters searched one by one, to name it (a norm that overflows from finite
-        gradients passes). The clipping reuses that norm, as `clip_grad_norm_` would compute it."""
+        gradients passes)."""
         params = [p for g in self.optimizer.param_groups for p in g["params"] if p.grad is not None]
         norm = torch.nn.utils.get_total_norm([p.grad for p in params])
         if not torch.isfinite(norm):
             self._name_nonfinite_gradient(iteration)
         if max_grad_norm > 0:
-            torch.nn.utils.clip_grads_with_norm_(params, max_grad_norm, norm)
+            for group in self.clipping_groups():
+                torch.nn.utils.clip_grad_norm_([p for p in group if p.grad is not None], max_grad_norm)
 
     def _name_nonfinite_gradient(self, iteration: int) -> None:
         for owner, module in self.modules().items():
