@@ -70,6 +70,7 @@ def resolve_precision(precision: str, device: torch.device | str = "cpu") -> str
 def mixed_precision(precision: str, device_type: str) -> torch.autocast:
     """The autocast context a network's forward runs in: with `bfloat16`, matrix products run in
     bfloat16 (one 2,560 x 256 x 768 product: 1,400 vs 101 GFLOP/s on this project's AMX CPU) while
-    weights, optimiser state, normalisers and every output the losses use stay float32. `float32`
+    weights, optimiser state and normalisers stay float32, and the networks' outputs are cast to float32
+    for the losses (after the heads' own bfloat16 products have rounded them). `float32`
     disables it. `precision` must be resolved (no `auto`)."""
     return torch.autocast(device_type, dtype=torch.bfloat16, enabled=check_precision(precision) == "bfloat16")
