@@ -1,13 +1,15 @@
 """Test a trained run: `python -m inducenav.evaluate <run dir or checkpoint> [key=value ...]`.
 
-    python -m inducenav.evaluate runs/s3_inducement/seed0                 # 1000 stochastic episodes
+    python -m inducenav.evaluate runs/s3_inducement/seed0                 # the protocol's test, again
     python -m inducenav.evaluate runs/x/ckpt episodes=200 deterministic=true out=/tmp/test
     python -m inducenav.evaluate runs/s2_1_inducement/seed0 inducement=false out=/tmp/muted   # calls masked
     python -m inducenav.evaluate runs/s2_1_inducement/seed0 mute=0 out=/tmp/target_muted      # the target's only
 
 Loads the policy, its scenario and the set-spawn env config with
-`inducenav.experiment.load_policy`, runs the episodes batched (stochastic actions by default,
-as in the paper's inference), writes `episodes.csv`, `metrics.json`, `figures/*.png` and
+`inducenav.experiment.load_policy`, runs the episodes batched (by default the run's protocol test:
+its number of episodes, its sampled or deterministic actions, its test seed; so an evaluation of a run
+folder into `out=` repeats its `test/`, and an ablation below plays the same draws), writes
+`episodes.csv`, `metrics.json`, `figures/*.png` and
 `episode.gif` to `<run dir>/test/` (or `out=`), and prints a summary table. It does not overwrite a
 test that is there already (the protocol's, say): give `out=`. A checkpoint (`stage2/best`, say) is
 evaluated into `out=` only, and `metrics.json` says which weights it measured (`tested_policy`).
@@ -25,6 +27,7 @@ from __future__ import annotations
 import sys
 from collections.abc import Callable, Sequence
 from pathlib import Path
+from typing import Any
 
 from tensordict import TensorDictBase
 
@@ -40,9 +43,9 @@ from inducenav.evaluation.cli import (
 from inducenav.sim import INDUCE_BRANCH
 
 OPTIONS = {
-    "episodes": (positive_int, "number of episodes, default 1000"),
-    "deterministic": (parse_bool, "true|false, default false (sampled actions)"),
-    "seed": (int, "integer, default 0"),
+    "episodes": (positive_int, "number of episodes, default the run's budget.test_episodes"),
+    "deterministic": (parse_bool, "true|false, default the run's protocol.deterministic_test (false: sampled)"),
+    "seed": (int, "integer, default the run's test seed (its seed + 1000003, as its protocol test)"),
     "out": (directory, "output directory, default <run dir>/test unless it holds a test already"),
     "num_envs": (positive_int, "environments stepped together, default 250"),
     "trajectories": (nonnegative_int, "episodes whose paths are drawn, default 20"),
@@ -68,6 +71,19 @@ def silenced(policy: Callable[[TensorDictBase], TensorDictBase], agents: Sequenc
     return act
 
 
+def protocol_test_options(run_dir: Path, seed_offset: int) -> dict[str, Any]:
+    """The run's own test (`inducenav.experiment.protocol_test`) as this tool's options: its number of
+    episodes, sampled or deterministic actions, and seed; from its saved `config.yaml`."""
+    from omegaconf import OmegaConf
+
+    cfg = OmegaConf.load(run_dir / "config.yaml")
+    return {
+        "episodes": int(cfg.budget.test_episodes),
+        "deterministic": bool(cfg.protocol.deterministic_test),
+        "seed": int(cfg.seed) + seed_offset,
+    }
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     argv = list(sys.argv[1:] if argv is None else argv)
     if any(a in ("-h", "--help") for a in argv):
@@ -87,7 +103,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         return 2
 
     try:
-        from inducenav.experiment import load_policy, tested_policy
+        from inducenav.experiment import TEST_SEED_OFFSET, load_policy, tested_policy
     except ImportError as err:
         print(f"error: cannot load runs: inducenav.experiment.load_policy is not available ({err})", file=sys.stderr)
         return 1
@@ -96,6 +112,9 @@ def main(argv: Sequence[str] | None = None) -> int:
 
     policy, scenario, env_config, run_dir = load_policy(path)
     tested = tested_policy(path, Path(run_dir))
+    # By default the protocol's own test: its episodes, sampling and seed, so that an evaluation of the
+    # run folder repeats its test/ and an ablation (inducement=false, mute=) plays the same draws.
+    opts = protocol_test_options(Path(run_dir), TEST_SEED_OFFSET) | opts
     if "out" not in opts and tested["policy"] != "last":
         print(
             f"error: {str(path)!r} is a checkpoint, not the run folder: give out=<dir> (<run dir>/test is the "
@@ -127,9 +146,9 @@ def main(argv: Sequence[str] | None = None) -> int:
         scenario,
         env_config,
         out,
-        episodes=opts.get("episodes", 1000),
-        deterministic=opts.get("deterministic", False),
-        seed=opts.get("seed", 0),
+        episodes=opts["episodes"],
+        deterministic=opts["deterministic"],
+        seed=opts["seed"],
         gif=opts.get("gif", True),
         num_envs=opts.get("num_envs"),
         trajectories=opts.get("trajectories", 20),

@@ -8,6 +8,7 @@ import math
 import numpy as np
 import pytest
 import torch
+import yaml
 from PIL import Image
 
 from inducenav.evaluation import (
@@ -240,6 +241,12 @@ def test_the_cli_evaluates_a_run_into_its_test_folder(tmp_path, monkeypatch, cap
         return scripted(voice=1), "s3", config, tmp_path
 
     monkeypatch.setattr(experiment, "load_policy", load_policy, raising=False)
+    run_config = {"seed": 4, "budget": {"test_episodes": 6}, "protocol": {"deterministic_test": False}}
+    (tmp_path / "config.yaml").write_text(yaml.safe_dump(run_config))
+    # By default, the run's own protocol test: its episodes, its sampling, its test seed.
+    assert main([str(tmp_path), f"out={tmp_path / 'protocol'}", "gif=false", "num_envs=3"]) == 0
+    protocol = json.loads((tmp_path / "protocol" / "metrics.json").read_text())
+    assert (protocol["episodes"], protocol["deterministic"], protocol["seed"]) == (6, False, 4 + 1_000_003)
     assert main([str(tmp_path), "episodes=7", "deterministic=true", "seed=2", "gif=false", "num_envs=3"]) == 0
     saved = json.loads((tmp_path / "test" / "metrics.json").read_text())
     assert saved["episodes"] == 7 and saved["deterministic"] is True and saved["seed"] == 2

@@ -451,3 +451,18 @@ def test_best_policy_copies_the_kept_test_beside_the_studys_copy_of_the_run(smok
     figures = sorted(p.name for p in (run_dir / "test_best" / "figures").iterdir())
     assert figures and sorted(p.name for p in (copied / "figures").iterdir()) == figures
     assert (run_dir / "test_best" / "episodes.csv").exists() and not (copied / "episodes.csv").exists()
+
+
+def test_evaluating_a_run_folder_elsewhere_repeats_its_protocol_test(smoke_run, tmp_path):
+    """`python -m inducenav.evaluate <run> out=DIR` defaults to the protocol's test (its episodes, sampling and
+    test seed): the same numbers as the run's own `test/metrics.json`."""
+    from inducenav.evaluate import main
+
+    run_dir, _ = smoke_run
+    assert main([str(run_dir), f"out={tmp_path / 'again'}", "gif=false"]) == 0
+    again = json.loads((tmp_path / "again" / "metrics.json").read_text())
+    source = json.loads((run_dir / "test" / "metrics.json").read_text())
+    assert again["seed"] == source["seed"] and again["episodes"] == source["episodes"]
+    assert again["tested_policy"]["policy"] == source["tested_policy"]["policy"] == "last"
+    besides = {"wall_time_s", "rollout_time_s", "files", "gif_frames", "tested_policy"}  # timings, files, paths
+    assert {k: v for k, v in again.items() if k not in besides} == {k: v for k, v in source.items() if k not in besides}
