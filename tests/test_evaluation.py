@@ -342,3 +342,17 @@ def test_the_scripted_target_rejects_bad_settings():
     with pytest.raises(ValueError, match="more than episodes=1"):
         two = InduceNavEnv("s3", SimConfig.default(), num_envs=2)
         run_episodes(InducingTarget(two), "s3", SimConfig.default(), 1, env=two)
+
+
+def test_window_statistics_scale_a_short_last_window_to_a_whole_one():
+    from inducenav.evaluation.figures import window_stats
+
+    # 120 episodes in windows of 50: 50, 50 and 20; one crash in every episode of the last window.
+    records = [
+        {"arrival_time_0": 5.0, "convergence_time": 9.0, "crashes_wall": int(k >= 100), "crashes_agent": 0}
+        for k in range(120)
+    ]
+    w = window_stats(records, 50)
+    assert w["end"].tolist() == [50, 100, 120] and w["size"].tolist() == [50, 50, 20]
+    assert w["collisions"].tolist() == [0, 0, 20]
+    assert w["collisions_per_window"].tolist() == [0.0, 0.0, 50.0]  # 20 in 20 episodes: 50 per 50

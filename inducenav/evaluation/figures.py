@@ -162,7 +162,8 @@ def plot_trajectories(
 # -------------------------------------------------------------------------------------- windows
 def window_stats(records: Sequence[Mapping[str, Any]], window: int = COLLISION_WINDOW) -> dict[str, np.ndarray]:
     """Per consecutive window of `window` episodes (the last may be shorter): end index, target
-    arrival time, group convergence time (means) and collisions (sum)."""
+    arrival time, group convergence time (means), collisions (sum) and collisions per `window`
+    episodes (the sum scaled to a whole window, so that a short last window is not read low)."""
     n = len(records)
     starts = np.arange(0, n, window)
     arrival = column(records, "arrival_time_0")
@@ -173,7 +174,8 @@ def window_stats(records: Sequence[Mapping[str, Any]], window: int = COLLISION_W
         "arrival_time_0": np.array([arrival[s : s + window].mean() for s in starts]),
         "convergence_time": np.array([conv[s : s + window].mean() for s in starts]),
         "collisions": np.array([crashes[s : s + window].sum() for s in starts]),
-        "size": np.array([min(window, n - s) for s in starts]),
+        "size": (size := np.array([min(window, n - s) for s in starts])),
+        "collisions_per_window": np.array([crashes[s : s + window].sum() for s in starts]) * window / size,
     }
 
 
@@ -193,7 +195,7 @@ def plot_windows(records: Sequence[Mapping[str, Any]], path: str | Path, window:
     top.set_ylabel("time (s)")
     top.grid(alpha=0.3)
     top.legend(fontsize=9)
-    bottom.bar(w["end"] - w["size"] / 2.0, w["collisions"], width=w["size"] * 0.8, color=agent_rgb(2))
+    bottom.bar(w["end"] - w["size"] / 2.0, w["collisions_per_window"], width=w["size"] * 0.8, color=agent_rgb(2))
     bottom.set_ylabel(f"collisions per {window} episodes")
     bottom.set_ylim(bottom=0)
     bottom.set_xlabel("episodes")
