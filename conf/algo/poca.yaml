@@ -1,5 +1,5 @@
 # MA-POCA hyper-parameters: ML-Agents' POCA defaults (mlagents-poca.md 6) unless marked.
-# The paper's Table 1 is not in our text; every value here is [A] except the network size.
+# The paper's Table 1 is not in our text; every value here is [A] (the network size is in conf/model/).
 gamma: 0.99                 # extrinsic discount
 lmbda: 0.95                 # TD(lambda)
 learning_rate: 3.0e-4

@@ -1,6 +1,7 @@
 # Curiosity (ICM) as ML-Agents' reward provider (mlagents-poca.md 7).
 enabled: true
 strength: 0.02              # [A] the paper sets 0.06 for S3 only (s3 experiments override this)
+# Every number below is ML-Agents' curiosity default (the paper gives only the strength)  [A]
 gamma: 0.99
 hidden_units: 128
 num_layers: 2

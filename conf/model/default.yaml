@@ -11,7 +11,7 @@ actor:
   hyper_rank: 4             # [A] rank of the goal-generated part of the last layer's weights
   voice_prior: 0.5          # [A] a fresh policy's probability of pressing the voice reminder per decision (0.5: uniform, ML-Agents')
 critic:
-  hidden_units: 256         # [P]
-  num_layers: 3             # [P]
+  hidden_units: 256         # [A] the paper's network size, applied to the critic as ML-Agents does
+  num_layers: 3             # [A] as hidden_units
   num_heads: 4              # ML-Agents' residual self-attention
   count_feature: true       # ML-Agents >= 0.28: normalised live-agent count

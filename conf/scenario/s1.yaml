@@ -9,7 +9,7 @@
 #     0s     +     0g
 #        1 .   . 4g
 name: s1
-n_agents: 5
+n_agents: 5                 # [P]
 room: [15.0, 15.0]          # width, height (m); the four outer walls are implicit
 walls: []                   # open room
 agents:                     # spawn: [x, y, heading deg], goal: [x, y]; goal = -spawn

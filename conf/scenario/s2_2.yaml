@@ -19,7 +19,7 @@
 #   |                                   |   lower route (long)
 #   +-----------------------------------+
 name: s2_2
-n_agents: 5
+n_agents: 5                 # [P]
 room: [15.0, 15.0]
 walls:                        # [x1, y1, x2, y2] (m)
   - [-2.5, 1.0, 2.5, 1.0]     # corridor, upper wall

@@ -7,7 +7,7 @@
 # with the upper wall: imitation.options.aside=[0.0,0.55]. results/README.md, paper-study-imitation-s2-wide/.
 name: s2_2_wide
 situation: s2_2               # compared with the paper's S2-2 and checked against its S2-2 finding
-n_agents: 5
+n_agents: 5                 # [P]
 room: [15.0, 15.0]
 walls:                        # [x1, y1, x2, y2] (m)
   - [-2.5, 1.07, 2.5, 1.07]   # corridor, upper wall
