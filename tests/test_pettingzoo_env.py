@@ -216,6 +216,27 @@ def test_action_mask_blocks_voice_without_inducement(enabled):
     assert picks[:, 2].any() == enabled
 
 
+@pytest.mark.parametrize("enabled", [True, False])
+def test_a_flat_action_mask_lets_torchrls_pettingzoo_wrapper_run_the_env(enabled):
+    """TorchRL's `PettingZooWrapper` builds its specs with `torch.as_tensor` on the infos: gymnasium's ragged
+    per-branch masks fail there ("expected sequence of length 5 at dim 1 (got 3)"), the flat one does not."""
+    from torchrl.envs import PettingZooWrapper
+    from torchrl.envs.utils import check_env_specs
+
+    flat = parallel_env("s3", seed=0, spawn="random", action_mask_format="flat", inducement={"enabled": enabled})
+    _, infos = flat.reset()
+    mask = infos["agent_0"]["action_mask"]
+    assert mask.dtype == bool and mask.shape == (10,) and mask[-1] == enabled
+    wrapped = PettingZooWrapper(flat, use_mask=True, done_on_any=False)
+    check_env_specs(wrapped)
+    td = wrapped.rollout(40, break_when_any_done=False)
+    assert td["agent", "action_mask"].shape == (40, 3, 10)
+    live = td["agent", "mask"]  # the wrapper's agents still in the episode (it unmasks everything of the others)
+    assert bool(td["agent", "action_mask"][..., -1][live].any()) == enabled  # the ablation's voice: masked
+    with pytest.raises(ValueError, match="action_mask_format='ragged' is not allowed"):
+        parallel_env("s3", action_mask_format="ragged")
+
+
 # ---------------------------------------------------------------------- crashes and episode ends
 def test_crashed_agent_leaves_and_pays_the_collision_penalty():
     env = parallel_env(WALL_AHEAD)

@@ -163,6 +163,21 @@ def test_partial_reset_through_reset_key():
     assert torch.equal(out["agents", "observation", "rays"][1:], last["agents", "observation", "rays"][1:])
 
 
+def test_a_group_level_reset_resets_the_environments_whose_agents_are_all_flagged():
+    """Only `("agents", "_reset")`, no root key: environment 0 has every agent flagged and resets, environment
+    1 one agent only (a crash) and goes on, environment 2 none (it used to reset all three)."""
+    env = InduceNavEnv("s1", num_envs=3, spawn="random", seed=0)
+    env.reset()
+    td = env.rollout(5, fixed_policy(random_actions(5, 3, 5)), break_when_any_done=False)
+    last = td[:, -1]["next"].clone()
+    flags = torch.zeros(3, 5, 1, dtype=torch.bool)
+    flags[0] = True
+    flags[1, 2] = True
+    last.set(("agents", "_reset"), flags)
+    env.reset(last)
+    assert env.world.t[0] == 0 and (env.world.t[1:] == 5).all()
+
+
 def test_a_loaded_world_state_is_continued_by_the_next_reset():
     # Crashes and reminders happen in 60 random steps of S3: the restored episodes keep them.
     env = InduceNavEnv("s3", num_envs=4, spawn="random", seed=1)

@@ -31,6 +31,9 @@ __all__ = ["InduceNavParallelEnv", "parallel_env"]
 
 AgentID = str
 
+#: `action_mask_format`: gymnasium's per-branch tuple (PettingZoo's API test), or one flat bool array.
+ACTION_MASK_FORMATS = ("branches", "flat")
+
 #: The no-op action given to agents missing from `step`'s dict.
 NOOP_ACTION = (0, 0, 0)
 
@@ -46,7 +49,8 @@ class InduceNavParallelEnv(ParallelEnv):
     Infos: every agent's info has `"action_mask"` in gymnasium's `MultiDiscrete` mask format, a
     tuple of one int8 array per branch (5, 3 and 2 entries), so that
     `env.action_space(agent).sample(mask=info["action_mask"])` (as PettingZoo's API test does)
-    draws an allowed action. All entries are 1, except the voice-reminder choice (entry 1 of
+    draws an allowed action; with `action_mask_format="flat"`, one bool array of the 10 entries
+    (the TorchRL env's layout), which is what TorchRL's `PettingZooWrapper(env, use_mask=True)` reads. All entries are 1, except the voice-reminder choice (entry 1 of
     the third array) in the no-inducement ablation (`inducement.enabled: false`) and, with
     `inducement.mask_unavailable: true`, while a press would do nothing (cooldown, use limit,
     being an inducee); without that option a reminder pressed when unavailable does nothing.
@@ -83,8 +87,12 @@ class InduceNavParallelEnv(ParallelEnv):
         *,
         seed: int | None = None,
         render_mode: str | None = None,
+        action_mask_format: str = "branches",
         **overrides: Any,
     ) -> None:
+        if action_mask_format not in ACTION_MASK_FORMATS:
+            raise ValueError(f"action_mask_format={action_mask_format!r} is not allowed: one of {ACTION_MASK_FORMATS}")
+        self.action_mask_format = action_mask_format
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
             raise ValueError(f"render_mode={render_mode!r} is not supported: one of {self.metadata['render_modes']}")
         self.render_mode = render_mode
@@ -116,11 +124,13 @@ class InduceNavParallelEnv(ParallelEnv):
         self._action_mask = mask
         self.last_episode: dict[str, np.ndarray] | None = None
 
-    def _action_masks(self) -> list[tuple[np.ndarray, ...]]:
-        """Every agent's mask as gymnasium's `MultiDiscrete.sample` takes it (int8 per branch)."""
+    def _action_masks(self) -> list[tuple[np.ndarray, ...]] | list[np.ndarray]:
+        """Every agent's mask as gymnasium's `MultiDiscrete.sample` takes it (int8 per branch), or flat."""
         masks = np.broadcast_to(self._action_mask, (self.world.n_agents, self._action_mask.size)).copy()
         if self.config.inducement.mask_unavailable:  # (never available with inducement off)
             masks[:, VOICE_INDEX] = self.world.voice_available()[0]
+        if self.action_mask_format == "flat":
+            return list(masks)
         return [tuple(np.split(m.astype(np.int8), np.cumsum(ACTION_NVEC)[:-1])) for m in masks]
 
     # ------------------------------------------------------------------ spaces
@@ -218,6 +228,7 @@ def parallel_env(
     *,
     seed: int | None = None,
     render_mode: str | None = None,
+    action_mask_format: str = "branches",
     **overrides: Any,
 ) -> InduceNavParallelEnv:
     """The PettingZoo parallel environment of `scenario` (name, YAML path, mapping or `Scenario`).
@@ -227,4 +238,6 @@ def parallel_env(
     `parallel_env("s1", spawn="random", inducement={"enabled": False})`.
     See `InduceNavParallelEnv` for rewards, infos and episode ends.
     """
-    return InduceNavParallelEnv(scenario, config, seed=seed, render_mode=render_mode, **overrides)
+    return InduceNavParallelEnv(
+        scenario, config, seed=seed, render_mode=render_mode, action_mask_format=action_mask_format, **overrides
+    )

@@ -198,16 +198,28 @@ class InduceNavEnv(EnvBase):
     def _set_seed(self, seed: int | None) -> None:
         self.world.seed(seed)
 
+    def _reset_mask(self, tensordict: TensorDictBase | None) -> np.ndarray | None:
+        """Which environments a reset asks for (None: all). TorchRL sends the root `"_reset"`; given only
+        the group's `("agents", "_reset")`, an environment resets when every one of its agents is flagged
+        (the world resets whole environments; a crashed agent alone waits for its episode's end)."""
+        if tensordict is None:
+            return None
+        if "_reset" in tensordict.keys():
+            return tensordict.get("_reset").reshape(self.batch_size).cpu().numpy()
+        if ("agents", "_reset") in tensordict.keys(include_nested=True):
+            flags = tensordict.get(("agents", "_reset")).reshape(*self.batch_size, self.n_agents)
+            return flags.all(-1).cpu().numpy()
+        return None
+
     def _reset(self, tensordict: TensorDictBase | None = None, **kwargs: Any) -> TensorDictBase:
-        partial = tensordict is not None and "_reset" in tensordict.keys()
+        mask = self._reset_mask(tensordict)
+        partial = mask is not None
         if self._continue_on_reset:
             self._continue_on_reset = False
             if not partial:
                 self._last = self._output(self.world.observe(), None, None)
                 return self._last
-        mask = None
         if partial:
-            mask = tensordict.get("_reset").reshape(self.batch_size).cpu().numpy()
             if not mask.any() and self._last is not None:
                 # Only per-agent dones (crashed agents) asked for this reset: TorchRL keeps the
                 # current data where "_reset" is false, so there is nothing to compute.
