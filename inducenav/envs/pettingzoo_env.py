@@ -50,8 +50,9 @@ class InduceNavParallelEnv(ParallelEnv):
     tuple of one int8 array per branch (5, 3 and 2 entries), so that
     `env.action_space(agent).sample(mask=info["action_mask"])` (as PettingZoo's API test does)
     draws an allowed action; with `action_mask_format="flat"`, one bool array of the 10 entries
-    (the TorchRL env's layout), which is what TorchRL's `PettingZooWrapper(env, use_mask=True)` reads. All entries are 1, except the voice-reminder choice (entry 1 of
-    the third array) in the no-inducement ablation (`inducement.enabled: false`) and, with
+    (the TorchRL env's layout), which is what TorchRL's `PettingZooWrapper(env, use_mask=True)`
+    reads. All entries are 1, except the voice-reminder choice (entry 1 of the third array) in
+    the no-inducement ablation (`inducement.enabled: false`) and, with
     `inducement.mask_unavailable: true`, while a press would do nothing (cooldown, use limit,
     being an inducee); without that option a reminder pressed when unavailable does nothing.
     On the step an episode ends, each agent in that step's dicts also gets `"episode"`: the
