@@ -18,10 +18,10 @@ import subprocess
 import sys
 from pathlib import Path
 
+from inducenav.report import KEPT_POLICY_HEADER
+
 #: A row of the report's "Runs" table: | experiment | seed | `run path` | status | ...
 RUN_ROW = re.compile(r"^\| [^|]+ \| [^|]+ \| `([^`]+)` \|", flags=re.M)
-#: The header line of a report made with `policy=best`.
-KEPT_POLICY = "Tested policy: stage 2's kept one"
 
 
 def report_command(report_md: Path, root: Path) -> list[str] | None:
@@ -30,7 +30,7 @@ def report_command(report_md: Path, root: Path) -> list[str] | None:
     runs = list(dict.fromkeys(RUN_ROW.findall(text)))
     if not runs or not all((root / run).exists() for run in runs):
         return None
-    policy = "best" if KEPT_POLICY in text else "last"
+    policy = "best" if KEPT_POLICY_HEADER in text else "last"
     return [*runs, f"out={report_md.parent.resolve().relative_to(root.resolve())}", f"policy={policy}"]
 
 

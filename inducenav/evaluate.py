@@ -27,7 +27,6 @@ from __future__ import annotations
 import sys
 from collections.abc import Callable, Sequence
 from pathlib import Path
-from typing import Any
 
 from tensordict import TensorDictBase
 
@@ -71,19 +70,6 @@ def silenced(policy: Callable[[TensorDictBase], TensorDictBase], agents: Sequenc
     return act
 
 
-def protocol_test_options(run_dir: Path, seed_offset: int) -> dict[str, Any]:
-    """The run's own test (`inducenav.experiment.protocol_test`) as this tool's options: its number of
-    episodes, sampled or deterministic actions, and seed; from its saved `config.yaml`."""
-    from omegaconf import OmegaConf
-
-    cfg = OmegaConf.load(run_dir / "config.yaml")
-    return {
-        "episodes": int(cfg.budget.test_episodes),
-        "deterministic": bool(cfg.protocol.deterministic_test),
-        "seed": int(cfg.seed) + seed_offset,
-    }
-
-
 def main(argv: Sequence[str] | None = None) -> int:
     argv = list(sys.argv[1:] if argv is None else argv)
     if any(a in ("-h", "--help") for a in argv):
@@ -103,7 +89,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         return 2
 
     try:
-        from inducenav.experiment import TEST_SEED_OFFSET, load_policy, tested_policy
+        from inducenav.experiment import load_policy, load_run_config, protocol_test_settings, tested_policy
     except ImportError as err:
         print(f"error: cannot load runs: inducenav.experiment.load_policy is not available ({err})", file=sys.stderr)
         return 1
@@ -114,7 +100,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     tested = tested_policy(path, Path(run_dir))
     # By default the protocol's own test: its episodes, sampling and seed, so that an evaluation of the
     # run folder repeats its test/ and an ablation (inducement=false, mute=) plays the same draws.
-    opts = protocol_test_options(Path(run_dir), TEST_SEED_OFFSET) | opts
+    opts = protocol_test_settings(load_run_config(Path(run_dir))) | opts
     if "out" not in opts and tested["policy"] != "last":
         print(
             f"error: {str(path)!r} is a checkpoint, not the run folder: give out=<dir> (<run dir>/test is the "

@@ -222,22 +222,23 @@ def protocol_test(
     from inducenav.evaluation import evaluate
     from inducenav.evaluation.metrics import write_metrics
 
-    metrics = evaluate(
-        policy,
-        scenario,
-        set_spawn,
-        out_dir,
-        episodes=cfg.budget.test_episodes,
-        deterministic=cfg.protocol.deterministic_test,
-        seed=cfg.seed + TEST_SEED_OFFSET,
-        device=cfg.device,
-    )
+    metrics = evaluate(policy, scenario, set_spawn, out_dir, **protocol_test_settings(cfg), device=cfg.device)
     metrics["tested_policy"] = {
         "policy": tested,
         "checkpoint": None if checkpoint is None else _relative_to(Path(checkpoint), run_dir),
     }
     write_metrics(metrics, out_dir / "metrics.json")
     return metrics
+
+
+def protocol_test_settings(cfg: DictConfig) -> dict[str, Any]:
+    """The run's test episodes as `evaluate` takes them: `budget.test_episodes` of them, sampled or
+    deterministic as `protocol.deterministic_test`, from the run's test seed."""
+    return {
+        "episodes": int(cfg.budget.test_episodes),
+        "deterministic": bool(cfg.protocol.deterministic_test),
+        "seed": int(cfg.seed) + TEST_SEED_OFFSET,
+    }
 
 
 def tested_policy(path: Path, run_dir: Path) -> dict[str, str | None]:

@@ -53,6 +53,8 @@ from inducenav.sim.scenario import ScenarioError, available_scenarios, load_scen
 TEST_METRICS = Path("test") / "metrics.json"
 #: Where `benchmarks/best_policy.py` writes the test of stage 2's kept policy (the one its validation chose).
 KEPT_POLICY_TEST_DIR = "test_best"
+#: How a report made with `policy=best` says so, first in its header (`benchmarks/regenerate_reports.py` reads it).
+KEPT_POLICY_HEADER = "**Tested policy: stage 2's kept one** (`policy=best`)"
 #: What of a run folder is committed with its results (relative paths; missing ones are skipped): what the
 #: report reads and the figures, not checkpoints, per-episode CSVs or GIFs.
 COMMITTED_RUN_PARTS = (
@@ -690,7 +692,7 @@ def build_report(paths: Sequence[str | Path], out: str | Path, policy: str = "la
         "",
         *(
             [
-                "**Tested policy: stage 2's kept one** (`policy=best`): the policy its validation episodes chose",
+                f"{KEPT_POLICY_HEADER}: the policy its validation episodes chose",
                 f"(`stage2/best/`, tested in `{KEPT_POLICY_TEST_DIR}/` or by `protocol.test_policy=best`), not",
                 "the last one the paper's protocol tests. The status column names what it did best there",
                 "(`budget.validation_criterion`: success, or safe success with nothing crashed).",

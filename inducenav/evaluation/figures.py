@@ -169,13 +169,15 @@ def window_stats(records: Sequence[Mapping[str, Any]], window: int = COLLISION_W
     arrival = column(records, "arrival_time_0")
     conv = column(records, "convergence_time")
     crashes = column(records, "crashes_wall") + column(records, "crashes_agent")
+    collisions = np.array([crashes[s : s + window].sum() for s in starts])
+    size = np.minimum(window, n - starts)
     return {
-        "end": np.minimum(starts + window, n),
+        "end": starts + size,
         "arrival_time_0": np.array([arrival[s : s + window].mean() for s in starts]),
         "convergence_time": np.array([conv[s : s + window].mean() for s in starts]),
-        "collisions": np.array([crashes[s : s + window].sum() for s in starts]),
-        "size": (size := np.array([min(window, n - s) for s in starts])),
-        "collisions_per_window": np.array([crashes[s : s + window].sum() for s in starts]) * window / size,
+        "collisions": collisions,
+        "size": size,
+        "collisions_per_window": collisions * window / size,
     }
 
 
