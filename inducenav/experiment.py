@@ -26,7 +26,7 @@ from typing import Any, TextIO
 import numpy as np
 import torch
 from omegaconf import DictConfig, OmegaConf
-from torchrl.checkpoint import CheckpointError
+from torchrl.checkpoint import CheckpointError, resolve_checkpoint_path
 
 from inducenav.config import InduceNavConfig, to_objects
 from inducenav.hardware import cpu_model
@@ -243,9 +243,16 @@ def protocol_test_settings(cfg: DictConfig) -> dict[str, Any]:
 
 def tested_policy(path: Path, run_dir: Path) -> dict[str, str | None]:
     """Which weights an evaluation of `path` (the run folder or one of its checkpoints) measures, in the
-    protocol test's `tested_policy` form: the run's last policy, stage 2's kept one, or another checkpoint."""
+    protocol test's `tested_policy` form: the run's last policy, stage 2's kept one, or another checkpoint,
+    named as the checkpoint `load_trainer` restores (the protocol's test names the one it loaded)."""
     if path.resolve() == run_dir.resolve():
-        return {"policy": "last", "checkpoint": None}
+        checkpoints = last_policy_checkpoints(run_dir)
+        named = None if checkpoints is None else _relative_to(resolve_checkpoint_path(checkpoints), run_dir)
+        return {"policy": "last", "checkpoint": named}
+    try:
+        path = resolve_checkpoint_path(path)
+    except FileNotFoundError:  # not a checkpoint itself: named as given
+        pass
     checkpoint = _relative_to(path, run_dir)
     policy = "best" if Path(checkpoint).parts[:2] == ("stage2", BEST_DIR) else "checkpoint"
     return {"policy": policy, "checkpoint": checkpoint}
@@ -406,15 +413,21 @@ def load_trainer(path: str | Path):
     cfg = load_run_config(run_dir)
     trainer, objs = build_trainer(cfg)
     if path == run_dir:
-        for stage in ("stage2", "stage1"):
-            if has_checkpoint(run_dir / stage / "checkpoints"):
-                trainer.load(run_dir / stage / "checkpoints")
-                break
-        else:
+        checkpoints = last_policy_checkpoints(run_dir)
+        if checkpoints is None:
             raise FileNotFoundError(f"run folder {str(run_dir)!r} has no checkpoint yet")
+        trainer.load(checkpoints)
     else:
         trainer.load(path)
     return trainer, objs, run_dir
+
+
+def last_policy_checkpoints(run_dir: Path) -> Path | None:
+    """The checkpoint folder of a run's last policy: its last stage's that holds one (None if none does)."""
+    for stage in ("stage2", "stage1"):
+        if has_checkpoint(run_dir / stage / "checkpoints"):
+            return run_dir / stage / "checkpoints"
+    return None
 
 
 def load_policy(path: str | Path):

@@ -463,6 +463,11 @@ def test_evaluating_a_run_folder_elsewhere_repeats_its_protocol_test(smoke_run, 
     again = json.loads((tmp_path / "again" / "metrics.json").read_text())
     source = json.loads((run_dir / "test" / "metrics.json").read_text())
     assert again["seed"] == source["seed"] and again["episodes"] == source["episodes"]
-    assert again["tested_policy"]["policy"] == source["tested_policy"]["policy"] == "last"
+    assert again["tested_policy"] == source["tested_policy"]  # the same checkpoint, named as the protocol names it
+    assert again["tested_policy"]["policy"] == "last" and again["tested_policy"]["checkpoint"] is not None
+    # A checkpoint folder is named by the checkpoint in it that was loaded, as the protocol's test names it.
+    assert main([str(run_dir / "stage2" / "best"), f"out={tmp_path / 'kept'}", "gif=false", "episodes=2"]) == 0
+    kept = json.loads((tmp_path / "kept" / "metrics.json").read_text())["tested_policy"]
+    assert kept["policy"] == "best" and kept["checkpoint"].startswith("stage2/best/checkpoint-")
     besides = {"wall_time_s", "rollout_time_s", "files", "gif_frames", "tested_policy"}  # timings, files, paths
     assert {k: v for k, v in again.items() if k not in besides} == {k: v for k, v in source.items() if k not in besides}
