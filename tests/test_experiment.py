@@ -1,6 +1,7 @@
 """The protocol end to end on the smoke budget: run folder, reproducibility, resume."""
 
 import json
+import os
 import shutil
 import subprocess
 import sys
@@ -345,17 +346,21 @@ def test_bad_override_on_the_command_line_fails_before_training(tmp_path):
 
 
 def test_a_bad_resume_on_the_command_line_says_so_without_a_traceback(tmp_path):
+    system_tmp = tmp_path / "system-tmp"  # Hydra's folder for a refused resume goes to the system's temporary directory
+    system_tmp.mkdir()
     out = subprocess.run(
         [sys.executable, "-m", "inducenav", f"resume={tmp_path / 'nowhere'}"],
         capture_output=True,
         text=True,
         timeout=120,
         cwd=tmp_path,
+        env={**os.environ, "TMPDIR": str(system_tmp)},
     )
     assert out.returncode != 0
     assert f"ConfigError: resume='{tmp_path / 'nowhere'}' does not exist" in out.stderr
     assert "Traceback" not in out.stderr
     assert not (tmp_path / "runs").exists() and not (tmp_path / "nowhere").exists()  # no stray folder
+    assert [p.name.startswith("inducenav-refused-resume-") for p in system_tmp.iterdir()] == [True]
 
 
 def test_resume_refuses_overrides_it_would_ignore(tmp_path):
