@@ -1,0 +1,49 @@
+"""benchmarks/validation_curves.py on a run folder's validation log worked out by hand."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+
+@pytest.fixture(scope="module")
+def validation_curves(load_benchmark):
+    return load_benchmark("validation_curves")
+
+
+def test_part_means_split_stage_2_into_equal_spans(validation_curves):
+    steps = np.array([10, 20, 30, 40, 70, 80])  # spans (0, 40] and (40, 80]
+    values = np.array([9.0, 7.0, 5.0, 3.0, 2.0, 1.0])
+    assert validation_curves.part_means(steps, values, 2) == [6.0, 1.5]
+    gap = validation_curves.part_means(np.array([10, 80]), np.array([4.0, 2.0]), 4)  # nothing in (20, 60]
+    assert gap[0] == 4.0 and np.isnan(gap[1]) and np.isnan(gap[2]) and gap[3] == 2.0
+
+
+def write_run(path, stage1_frames, rows):
+    """A run folder with a config and a stage-2 validation log of (env-step, time, safe success)."""
+    log = path / "logs" / "csv" / "exp" / "scalars" / "stage2" / "validation"
+    log.mkdir(parents=True)
+    (path / "config.yaml").write_text(f"budget:\n  stage1_frames: {stage1_frames}\n")
+    (log / "convergence_time.csv").write_text("".join(f"{s},{t}\n" for s, t, _ in rows))
+    (log / "safe_success_rate.csv").write_text("".join(f"{s},{p}\n" for s, _, p in rows))
+
+
+def test_reads_stage_2_from_where_stage_1_ended(validation_curves, tmp_path, capsys):
+    # stage 1 ends at 1,000 env-steps; validation at 100, 200, 300, 400 env-steps into stage 2
+    write_run(tmp_path / "a", 1000, [(1400, 8.0, 1.0), (1100, 30.0, 0.0), (1300, 9.0, 0.9), (1200, 12.0, 0.5)])
+    (tmp_path / "b").mkdir()
+    (tmp_path / "b" / "config.yaml").write_text("budget:\n  stage1_frames: 5\n")  # no validation log
+    validation_curves.main([str(tmp_path / "a"), str(tmp_path / "b"), "--parts", "2"])
+    out = capsys.readouterr().out.splitlines()
+    row = f"| {tmp_path / 'a'} | 400 | 4 | 21.00 | 8.50 | 8.00 | 8.00 at 400 | 0.95 |"
+    assert out[out.index(row) + 1] == f"| {tmp_path / 'b'} | no validation log | | | | | | |"
+    with pytest.raises(SystemExit, match="not a run folder"):
+        validation_curves.main([str(tmp_path / "nowhere")])
+    with pytest.raises(SystemExit, match="--parts 0"):
+        validation_curves.main([str(tmp_path / "a"), "--parts", "0"])
+
+
+def test_draws_the_curves(validation_curves, tmp_path):
+    write_run(tmp_path / "a", 0, [(10, 20.0, 0.5), (20, 10.0, 1.0)])
+    validation_curves.main([str(tmp_path / "a"), "--figure", str(tmp_path / "curves.png")])
+    assert (tmp_path / "curves.png").stat().st_size > 0
