@@ -36,6 +36,7 @@ import numpy as np
 import yaml
 
 from inducenav.evaluation.cli import UsageError, directory, parse_args
+from inducenav.evaluation.figures import pyplot
 from inducenav.evaluation.findings import check_findings
 from inducenav.evaluation.paper_results import (
     COMPARED,
@@ -365,21 +366,12 @@ def usage_histogram(exp: Experiment) -> np.ndarray | None:
 
 
 # --------------------------------------------------------------------------------------- figures
-def _plt():
-    import matplotlib
-
-    matplotlib.use("Agg", force=False)
-    import matplotlib.pyplot as plt
-
-    return plt
-
-
 VARIANT_COLORS = {"ideal": "#7f8c8d", "non_inducement": "#2864e6", "inducement": "#2ca05a"}
 
 
 def _bar_chart(exps: Sequence[Experiment], metric: str, label: str, scale: float, path: Path) -> Path | None:
     """One bar per experiment (coloured by variant), grouped by situation; the paper's values as diamonds."""
-    plt = _plt()
+    plt = pyplot()
     layouts = list(dict.fromkeys(e.scenario for e in exps))  # one group of bars per layout
     if not any(summarise(e, metric) for e in exps):
         return None
@@ -419,7 +411,7 @@ def _bar_chart(exps: Sequence[Experiment], metric: str, label: str, scale: float
 
 
 def _fig9(exps: Sequence[Experiment], path: Path) -> Path | None:
-    plt = _plt()
+    plt = pyplot()
     shown = [e for e in exps if any(r.inducement for r in e.tested)]  # models that can use the reminder
     if not shown:
         return None
@@ -497,7 +489,7 @@ def _learning_curves(exps: Sequence[Experiment], path: Path) -> Path | None:
     curves = {(id(r), m): training_curve(r.path, m) for e in exps for r in e.runs for m, _, _ in CURVES}
     if not any(c is not None for c in curves.values()):
         return None
-    plt = _plt()
+    plt = pyplot()
     layouts = list(dict.fromkeys(e.scenario for e in exps))  # one column per layout
     fig, axes = plt.subplots(
         len(CURVES), len(layouts), figsize=(3.6 * len(layouts) + 1, 2.6 * len(CURVES)),

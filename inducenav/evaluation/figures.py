@@ -26,7 +26,8 @@ from inducenav.evaluation.rollout import EpisodeLog, Policy, Trajectory
 from inducenav.sim import SimConfig, load_scenario
 
 
-def _plt():
+def pyplot():
+    """matplotlib's pyplot on the file-only Agg backend (unless one was chosen already), imported on first use."""
     import matplotlib
 
     matplotlib.use("Agg", force=False)
@@ -58,7 +59,7 @@ def _save(fig, path: str | Path) -> Path:
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     fig.savefig(path, dpi=110)
-    _plt().close(fig)
+    pyplot().close(fig)
     return path
 
 
@@ -121,7 +122,7 @@ def plot_trajectories(
     log: EpisodeLog, scenario: Any, path: str | Path, max_episodes: int = 20, config: SimConfig | None = None
 ) -> Path:
     """The paths of up to `max_episodes` recorded episodes, overlaid, and one episode alone."""
-    plt = _plt()
+    plt = pyplot()
     from matplotlib.lines import Line2D
 
     config = config or SimConfig.default()
@@ -187,7 +188,7 @@ def plot_windows(records: Sequence[Mapping[str, Any]], path: str | Path, window:
     With fewer than four windows' worth of episodes the window shrinks to an eighth of them, so
     a short test still shows a curve.
     """
-    plt = _plt()
+    plt = pyplot()
     if len(records) < 4 * window:
         window = max(1, len(records) // 8)
     w = window_stats(records, window)
@@ -210,7 +211,7 @@ def plot_windows(records: Sequence[Mapping[str, Any]], path: str | Path, window:
 # ----------------------------------------------------------------------------------- voice usage
 def plot_voice_usage(records: Sequence[Mapping[str, Any]], path: str | Path, max_uses: int | None = None) -> Path:
     """The target agent's voice reminders per episode (Fig. 9), and the mean per agent."""
-    plt = _plt()
+    plt = pyplot()
     N = n_agents_of(records)
     reminders = agent_matrix(records, "voice_reminders", N)
     target = reminders[:, 0].astype(int)
