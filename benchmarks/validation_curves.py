@@ -16,12 +16,13 @@ from __future__ import annotations
 
 import argparse
 import dataclasses
+import json
 from collections.abc import Sequence
 from pathlib import Path
 
 import numpy as np
-import yaml
 
+from inducenav.evaluation.figures import pyplot
 from inducenav.report import training_curve
 
 VALIDATION = "validation"
@@ -29,26 +30,27 @@ VALIDATION = "validation"
 
 @dataclasses.dataclass
 class Curve:
-    """One run's stage-2 validation: env-steps into stage 2, convergence time (s), safe success."""
+    """One run's stage-2 validation: env-steps into stage 2, convergence time (s), safe success (None
+    where the run predates its logging)."""
 
     steps: np.ndarray
     convergence_time: np.ndarray
-    safe_success: np.ndarray
+    safe_success: np.ndarray | None
 
 
 def stage1_frames(run: Path) -> int:
-    """Where stage 2 starts on the run's frame counter (it keeps counting across stages)."""
-    config = yaml.safe_load((run / "config.yaml").read_text())
-    return int(config["budget"]["stage1_frames"])
+    """Where stage 2 starts on the run's frame counter (it keeps counting across stages): the env-steps
+    stage 1 ran, as its `result.json` counted them (whole iterations, so not always `budget.stage1_frames`)."""
+    return int(json.loads((run / "stage1" / "result.json").read_text())["counters"]["frames"])
 
 
 def read_curve(run: Path) -> Curve | None:
     """The run's logged stage-2 validation (None if it logged none)."""
     time = training_curve(run, f"{VALIDATION}/convergence_time", stages=("stage2",))
-    safe = training_curve(run, f"{VALIDATION}/safe_success_rate", stages=("stage2",))
-    if time is None or safe is None or not np.array_equal(time[0], safe[0]):
+    if time is None:
         return None
-    return Curve(time[0] - stage1_frames(run), time[1], safe[1])
+    safe = training_curve(run, f"{VALIDATION}/safe_success_rate", stages=("stage2",))
+    return Curve(time[0] - stage1_frames(run), time[1], None if safe is None else safe[1])
 
 
 def part_means(steps: np.ndarray, values: np.ndarray, parts: int) -> list[float]:
@@ -72,26 +74,23 @@ def table(rows: Sequence[tuple[str, Curve | None]], parts: int) -> str:
             continue
         means = " | ".join(f"{m:.2f}" for m in part_means(c.steps, c.convergence_time, parts))
         best = int(np.argmin(c.convergence_time))
-        safe = part_means(c.steps, c.safe_success, parts)[-1]
+        safe = "n/a" if c.safe_success is None else f"{part_means(c.steps, c.safe_success, parts)[-1]:.2f}"
         lines.append(
             f"| {name} | {int(c.steps[-1]):,} | {c.steps.size} | {means} | {c.convergence_time[-1]:.2f} "
-            f"| {c.convergence_time[best]:.2f} at {int(c.steps[best]):,} | {safe:.2f} |"
+            f"| {c.convergence_time[best]:.2f} at {int(c.steps[best]):,} | {safe} |"
         )
     return "\n".join(lines)
 
 
 def figure(rows: Sequence[tuple[str, Curve | None]], path: Path) -> None:
     """Held-out convergence time and safe success against stage-2 env-steps, one line per run."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
+    plt = pyplot()
     fig, (top, bottom) = plt.subplots(2, 1, figsize=(8, 6), sharex=True, layout="constrained")
     for name, c in rows:
         if c is not None:
             (line,) = top.plot(c.steps, c.convergence_time, lw=1, label=name)
-            bottom.plot(c.steps, 100 * c.safe_success, lw=1, color=line.get_color())
+            if c.safe_success is not None:
+                bottom.plot(c.steps, 100 * c.safe_success, lw=1, color=line.get_color())
     top.set_ylabel("held-out convergence time (s)")
     bottom.set_ylabel("held-out safe success (%)")
     bottom.set_xlabel("stage-2 env-steps")

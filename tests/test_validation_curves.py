@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import json
+
 import numpy as np
 import pytest
 
@@ -19,13 +21,17 @@ def test_part_means_split_stage_2_into_equal_spans(validation_curves):
     assert gap[0] == 4.0 and np.isnan(gap[1]) and np.isnan(gap[2]) and gap[3] == 2.0
 
 
-def write_run(path, stage1_frames, rows):
-    """A run folder with a config and a stage-2 validation log of (env-step, time, safe success)."""
+def write_run(path, stage1_frames, rows, safe=True):
+    """A run folder whose stage 1 counted `stage1_frames` env-steps, with a stage-2 validation log of
+    (env-step, time, safe success); without safe success where `safe` is false, as runs before its logging."""
     log = path / "logs" / "csv" / "exp" / "scalars" / "stage2" / "validation"
     log.mkdir(parents=True)
-    (path / "config.yaml").write_text(f"budget:\n  stage1_frames: {stage1_frames}\n")
+    (path / "config.yaml").write_text("budget:\n  stage1_frames: 1\n")  # what was asked, not what ran
+    (path / "stage1").mkdir()
+    (path / "stage1" / "result.json").write_text(json.dumps({"counters": {"frames": stage1_frames}}))
     (log / "convergence_time.csv").write_text("".join(f"{s},{t}\n" for s, t, _ in rows))
-    (log / "safe_success_rate.csv").write_text("".join(f"{s},{p}\n" for s, _, p in rows))
+    if safe:
+        (log / "safe_success_rate.csv").write_text("".join(f"{s},{p}\n" for s, _, p in rows))
 
 
 def test_reads_stage_2_from_where_stage_1_ended(validation_curves, tmp_path, capsys):
@@ -33,10 +39,12 @@ def test_reads_stage_2_from_where_stage_1_ended(validation_curves, tmp_path, cap
     write_run(tmp_path / "a", 1000, [(1400, 8.0, 1.0), (1100, 30.0, 0.0), (1300, 9.0, 0.9), (1200, 12.0, 0.5)])
     (tmp_path / "b").mkdir()
     (tmp_path / "b" / "config.yaml").write_text("budget:\n  stage1_frames: 5\n")  # no validation log
-    validation_curves.main([str(tmp_path / "a"), str(tmp_path / "b"), "--parts", "2"])
+    write_run(tmp_path / "c", 0, [(50, 9.0, None), (100, 7.0, None)], safe=False)
+    validation_curves.main([str(tmp_path / "a"), str(tmp_path / "b"), str(tmp_path / "c"), "--parts", "2"])
     out = capsys.readouterr().out.splitlines()
     row = f"| {tmp_path / 'a'} | 400 | 4 | 21.00 | 8.50 | 8.00 | 8.00 at 400 | 0.95 |"
     assert out[out.index(row) + 1] == f"| {tmp_path / 'b'} | no validation log | | | | | | |"
+    assert out[out.index(row) + 2] == f"| {tmp_path / 'c'} | 100 | 2 | 9.00 | 7.00 | 7.00 | 7.00 at 100 | n/a |"
     with pytest.raises(SystemExit, match="not a run folder"):
         validation_curves.main([str(tmp_path / "nowhere")])
     with pytest.raises(SystemExit, match="--parts 0"):
