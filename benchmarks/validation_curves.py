@@ -23,6 +23,7 @@ from pathlib import Path
 import numpy as np
 
 from inducenav.evaluation.figures import pyplot
+from inducenav.experiment import RESULT_FILE
 from inducenav.report import training_curve
 
 VALIDATION = "validation"
@@ -41,7 +42,7 @@ class Curve:
 def stage1_frames(run: Path) -> int:
     """Where stage 2 starts on the run's frame counter (it keeps counting across stages): the env-steps
     stage 1 ran, as its `result.json` counted them (whole iterations, so not always `budget.stage1_frames`)."""
-    return int(json.loads((run / "stage1" / "result.json").read_text())["counters"]["frames"])
+    return int(json.loads((run / "stage1" / RESULT_FILE).read_text())["counters"]["frames"])
 
 
 def read_curve(run: Path) -> Curve | None:
