@@ -85,6 +85,7 @@ def play(policy, scenario, env_config, episodes: int, agent: int, seed: int) -> 
 
     from inducenav.envs.torchrl_env import InduceNavEnv
     from inducenav.evaluation.rollout import torch_threads
+    from inducenav.sim.world import decode_goal_angle
 
     env = InduceNavEnv(scenario, env_config, num_envs=episodes, seed=seed)
     world = env.world
@@ -108,7 +109,8 @@ def play(policy, scenario, env_config, episodes: int, agent: int, seed: int) -> 
                 if keep.any():
                     linear, rotation = _branch_probs(td.get(("agents", "logits"))[:, agent])
                     kept["distance"].append(distance[keep])
-                    kept["angle"].append(td.get(("agents", "observation", "goal"))[:, agent, 1].numpy()[keep] * np.pi)
+                    goal = td.get(("agents", "observation", "goal"))[:, agent].numpy()
+                    kept["angle"].append(decode_goal_angle(goal, env_config.goal_angle_encoding)[keep])
                     kept["linear"].append(linear[keep])
                     kept["rotation"].append(rotation[keep])
                 td = env.step(td)
@@ -138,6 +140,7 @@ def angle_sweep(policy, scenario, env_config, agent: int, at_s: float, seed: int
 
     from inducenav.envs.torchrl_env import InduceNavEnv
     from inducenav.evaluation.rollout import torch_threads
+    from inducenav.sim.world import encode_goal_angle
 
     steps = round(at_s / env_config.dt)
     if not 0 <= steps < round(env_config.episode_length / env_config.dt):
@@ -163,7 +166,7 @@ def angle_sweep(policy, scenario, env_config, agent: int, at_s: float, seed: int
             for angle in SWEEP:
                 asked = td.clone()
                 goal = asked.get(key).clone()
-                goal[:, agent, 1] = angle / np.pi
+                goal[:, agent, 1:] = torch.from_numpy(encode_goal_angle(angle, env_config.goal_angle_encoding))
                 asked.set(key, goal)
                 linear, turn = (p.mean(0) for p in _branch_probs(policy(asked).get(("agents", "logits"))[:, agent]))
                 cells = [f"{p:.2f}" for p in (*turn, *linear)]

@@ -133,6 +133,11 @@ def test_an_unknown_group_option_fails():
             r"inducement.cooldown=1.5 is not allowed: must be >= inducement.duration \(2.0\)",
         ),
         ("env.rewards.progress_distance=manhattan", ConfigError, "env.rewards.progress_distance='manhattan'"),
+        (
+            "env.goal_angle_encoding=degrees",
+            ConfigError,
+            r"env.goal_angle_encoding='degrees' is not allowed: one of \('scaled', 'cos_sin'\)",
+        ),
         ("env.rewards.inducee_separation_per_metre=-0.1", ConfigError, "env.rewards.inducee_separation_per_metre=-0.1"),
         ("algo.minibatch_size=4096", ConfigError, "algo.minibatch_size=4096"),
         ("algo.frames_per_batch=1000", ConfigError, "algo.frames_per_batch=1000"),

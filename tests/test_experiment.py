@@ -326,6 +326,22 @@ def test_load_policy_from_a_run_folder(smoke_run):
     assert scenario["name"] == "s3"
 
 
+def test_a_run_saved_before_the_goal_angle_encoding_existed_loads_with_the_papers(smoke_run, tmp_path):
+    run_dir, _ = smoke_run
+    old = tmp_path / "old"
+    shutil.copytree(run_dir, old)
+    saved = OmegaConf.load(old / "config.yaml")
+    assert saved.env.goal_angle_encoding == "scaled"
+    del saved.env["goal_angle_encoding"]
+    OmegaConf.save(saved, old / "config.yaml")
+    policy, scenario, env_config, _ = load_policy(old)
+    assert env_config.goal_angle_encoding == "scaled"
+    from inducenav.envs import InduceNavEnv
+
+    td = policy(InduceNavEnv(scenario, env_config, num_envs=2, seed=0).reset())  # 80 floats, as trained
+    assert td["agents", "action"].shape == (2, 3, 3)
+
+
 def test_bad_override_on_the_command_line_fails_before_training(tmp_path):
     out = subprocess.run(
         [

@@ -121,6 +121,16 @@ def test_spaces_and_agents():
     assert parallel_env("s1", dt=0.05).metadata["render_fps"] == pytest.approx(20.0)
 
 
+def test_the_goal_angle_as_cosine_and_sine_adds_one_float_in_minus_one_to_one():
+    env = parallel_env("s1", goal_angle_encoding="cos_sin", spawn="random", seed=3)
+    space = env.observation_space("agent_0")
+    assert space.shape == (15 * 5 + 3 + 3,)
+    np.testing.assert_array_equal(space.low[75:], [0, -1, -1, 0, 0, 0])
+    np.testing.assert_array_equal(space.high[75:], [1, 1, 1, 1, 1, 1])
+    observations, _ = env.reset()
+    assert all(space.contains(observations[a]) for a in env.agents)
+
+
 def test_config_forms():
     base = SimConfig.default(spawn="random")
     assert parallel_env("s3", base).config == base

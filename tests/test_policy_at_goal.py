@@ -67,3 +67,31 @@ def test_angle_sweep_asks_every_angle(policy_at_goal):
         assert sum(cells[:3]) == pytest.approx(1.0, abs=0.02) and sum(cells[3:]) == pytest.approx(1.0, abs=0.03)
     with pytest.raises(ValueError, match="sweep-at 3.0"):
         policy_at_goal.angle_sweep(policy, "s3", config, agent=1, at_s=3.0, seed=0)
+
+
+@pytest.mark.parametrize("encoding,width", [("scaled", 2), ("cos_sin", 3)])
+def test_the_sweep_writes_each_angle_in_the_runs_encoding(policy_at_goal, encoding, width):
+    """What the policy is asked with: the agent's goal angle decodes to each swept angle (both ends of
+    the scaled seam, +1 and -1, kept apart); its distance and the other agents' goals are the same
+    in every ask (one state, only that angle changed)."""
+    from inducenav.models.actor import ActorNetwork, make_actor
+    from inducenav.sim.world import decode_goal_angle
+
+    config = SimConfig.default(episode_length=3.0, goal_angle_encoding=encoding)
+    actor = make_actor(ActorNetwork(78 + width, slice(75, 75 + width), (5, 3, 2), hidden_units=16, num_layers=2))
+    asked = []
+
+    def policy(td):
+        asked.append(td.get(("agents", "observation", "goal")).clone())
+        return actor(td)
+
+    policy_at_goal.angle_sweep(policy, "s3", config, agent=1, at_s=0.5, seed=0, envs=2)
+    sweeps = asked[5:]  # 5 steps to 0.5 s, then one ask per swept angle
+    assert len(sweeps) == len(policy_at_goal.SWEEP)
+    for goal, angle in zip(sweeps, policy_at_goal.SWEEP, strict=True):
+        assert goal.shape[-1] == width
+        np.testing.assert_allclose(decode_goal_angle(goal[:, 1].numpy(), encoding), angle, atol=1e-6)
+        np.testing.assert_array_equal(goal[:, 1, 0], sweeps[0][:, 1, 0])
+        np.testing.assert_array_equal(goal[:, [0, 2]], sweeps[0][:, [0, 2]])
+    if encoding == "scaled":  # the seam: behind reads +1 from the left and -1 from the right
+        assert sweeps[0][0, 1, 1] == -1.0 and sweeps[-1][0, 1, 1] == 1.0

@@ -38,6 +38,16 @@ def test_check_env_specs_for_every_variant(scenario, spawn, inducement):
     check_env_specs(env, seed=1)
 
 
+def test_specs_with_the_goal_angle_as_cosine_and_sine():
+    env = InduceNavEnv("s2_1", num_envs=3, seed=1, spawn="random", goal_angle_encoding="cos_sin")
+    check_env_specs(env, seed=1)
+    spec = env.observation_spec["agents", "observation", "goal"]
+    assert spec.shape == (3, 5, 3)
+    np.testing.assert_array_equal(spec.space.low[0, 0], [0.0, -1.0, -1.0])
+    goal = env.reset()["agents", "observation", "goal"]
+    np.testing.assert_allclose(goal[..., 1] ** 2 + goal[..., 2] ** 2, 1.0, atol=1e-5)
+
+
 def test_keys_and_shapes():
     env = InduceNavEnv("s2_1", num_envs=4)
     td = env.reset()

@@ -220,6 +220,23 @@ def test_a_goal_conditioned_curiosity_trains_and_a_bad_name_is_refused():
         curiosity_config("on", conditioning="film")
 
 
+def test_the_goal_angle_as_cosine_and_sine_reaches_the_actors_hypernetwork_and_trains():
+    trainer = POCATrainer(
+        TWO_GOALS,
+        SimConfig.default(episode_length=4.0, inducement={"enabled": False}, goal_angle_encoding="cos_sin"),
+        algo_config(frames_per_batch=256, minibatch_size=64),
+        model_config(actor={"hidden_units": 32, "num_layers": 2, "hyper_units": 8}, critic={"hidden_units": 32}),
+        curiosity_config("on"),
+        num_envs=8,
+        seed=0,
+    )
+    actor = trainer.actor_network
+    assert actor.goal_slice == slice(75, 78)  # distance, cosine, sine after 15 rays of 5
+    assert actor.hyper.cond[0].in_features == 3
+    metrics = trainer.fit(256 * 2, progress=False)
+    assert math.isfinite(metrics["loss/loss_objective"]) and math.isfinite(metrics["loss/loss_curiosity"])
+
+
 def test_bad_algo_values_are_rejected_before_training():
     with pytest.raises(ValueError, match="minibatch_size"):
         tiny_trainer(frames_per_batch=32)

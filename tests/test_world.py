@@ -109,6 +109,21 @@ def test_goal_observation():
     np.testing.assert_allclose(goal, [3.0 / np.hypot(15.0, 15.0), -0.5])
 
 
+def test_goal_angle_as_cosine_and_sine_is_continuous_behind_the_agent():
+    # Facing +x, goals 3 m away just left and just right of behind (179 and -179 deg): scaled, the
+    # paper's angle / pi reads +0.994 and -0.994; as (cos, sin) the two differ only in the sine's sign.
+    left, right = np.deg2rad(179.0), np.deg2rad(-179.0)
+    goals = [(3 * np.cos(a), 3 * np.sin(a)) for a in (left, right, np.pi / 2)]
+    agents = [((0.0, 3.5 * (k - 1), 0.0), (gx, gy + 3.5 * (k - 1))) for k, (gx, gy) in enumerate(goals)]
+    d = 3.0 / np.hypot(15.0, 15.0)
+    scaled = make_world(agents).observe()["goal"][0]
+    np.testing.assert_allclose(scaled, [[d, 179 / 180], [d, -179 / 180], [d, 0.5]], atol=1e-6)
+    cos_sin = make_world(agents, goal_angle_encoding="cos_sin").observe()["goal"][0]
+    c, s = np.cos(left), np.sin(left)
+    np.testing.assert_allclose(cos_sin, [[d, c, s], [d, c, -s], [d, 0.0, 1.0]], atol=1e-6)
+    assert np.abs(cos_sin[0] - cos_sin[1]).max() < 0.04 < np.abs(scaled[0] - scaled[1]).max()
+
+
 @pytest.mark.parametrize("dt,substeps", [(0.1, 2), (0.05, 1)])
 def test_reward_totals_per_second_do_not_depend_on_dt(dt, substeps):
     # Agent 0 sits on its goal; agent 1 is off its goal: 3 s give +0.1 and a group -0.1.

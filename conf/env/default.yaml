@@ -7,6 +7,7 @@ spawn: set                  # set | random  [P: both variants exist]
 collision: remove           # remove | penalize  [P: crashed agents leave the world]
 min_goal_distance: 2.0      # [P] random spawns: goal at least this far from the agent's spawn
 goal_radius: 0.5            # [A] an agent is on goal when its centre is inside this disc
+goal_angle_encoding: scaled # [P] scaled: angle to the goal / pi | cos_sin: its cosine and sine (not the paper's: no jump behind the agent)
 agent:
   width: 0.85               # [P] box side to side
   depth: 0.65               # [P] box front to back

@@ -11,7 +11,8 @@
 Agents are `agent_0`, `agent_1`, ... (agent 0 is the scenario's target agent). Each observes a
 flat float32 vector: the ray sensor `[n_rays, 5]` flattened row-major (ray, feature), then
 goal (distance, angle) and status (on goal, inducer, inducee): 15 * 5 + 2 + 3 = 80 floats with
-the default sensor. Each acts with `MultiDiscrete([5, 3, 2])` (linear, rotation, voice reminder).
+the default sensor (81 with `goal_angle_encoding="cos_sin"`, the angle as its cosine and sine).
+Each acts with `MultiDiscrete([5, 3, 2])` (linear, rotation, voice reminder).
 """
 
 from __future__ import annotations
@@ -25,7 +26,7 @@ from pettingzoo import ParallelEnv
 
 from inducenav.sim import ACTION_NVEC, VOICE_INDEX, Scenario, SimConfig, World
 from inducenav.sim.config import resolve_config
-from inducenav.sim.world import GOAL_FEATURES, RAY_FEATURES, STATUS_FEATURES
+from inducenav.sim.world import RAY_FEATURES, STATUS_FEATURES, goal_features
 
 __all__ = ["InduceNavParallelEnv", "parallel_env"]
 
@@ -112,9 +113,10 @@ class InduceNavParallelEnv(ParallelEnv):
 
         n_rays = self.config.sensor.n_rays
         n_ray_floats = n_rays * RAY_FEATURES
-        low = np.zeros(n_ray_floats + GOAL_FEATURES + STATUS_FEATURES, dtype=np.float32)
+        n_goal_floats = goal_features(self.config)
+        low = np.zeros(n_ray_floats + n_goal_floats + STATUS_FEATURES, dtype=np.float32)
         high = np.ones_like(low)
-        low[n_ray_floats + 1] = -1.0  # goal angle / pi
+        low[n_ray_floats + 1 : n_ray_floats + n_goal_floats] = -1.0  # the goal angle's floats
         self.observation_spaces = {
             agent: spaces.Box(low=low, high=high, dtype=np.float32) for agent in self.possible_agents
         }

@@ -18,7 +18,7 @@ from torchrl.envs import EnvBase
 
 from inducenav.sim import ACTION_NVEC, VOICE_INDEX, SimConfig, World
 from inducenav.sim.config import resolve_config
-from inducenav.sim.world import GOAL_FEATURES, RAY_FEATURES, STATUS_FEATURES
+from inducenav.sim.world import RAY_FEATURES, STATUS_FEATURES, goal_features
 
 #: Per-episode statistics (one value per environment) under the root `"episode"` key.
 EPISODE_KEYS = {
@@ -114,12 +114,15 @@ class InduceNavEnv(EnvBase):
         def flag(*shape):
             return Categorical(2, shape=torch.Size(shape), dtype=torch.bool, device=dev)
 
+        G = goal_features(self.sim_config)
+        goal_low = torch.full((G,), -1.0)
+        goal_low[0] = 0.0  # distance / room diagonal; the angle's floats are in [-1, 1]
         observation = Composite(
             rays=Bounded(0.0, 1.0, shape=(B, N, R, RAY_FEATURES), dtype=torch.float32, device=dev),
             goal=Bounded(
-                torch.tensor([0.0, -1.0]).expand(B, N, GOAL_FEATURES),
-                torch.tensor([1.0, 1.0]).expand(B, N, GOAL_FEATURES),
-                shape=(B, N, GOAL_FEATURES),
+                goal_low.expand(B, N, G),
+                torch.ones(G).expand(B, N, G),
+                shape=(B, N, G),
                 dtype=torch.float32,
                 device=dev,
             ),

@@ -29,7 +29,8 @@ MASKED_LOGIT = -1e8  # ML-Agents: logits * mask - 1e8 * (1 - mask)
 
 
 def flatten_observation(rays: torch.Tensor, goal: torch.Tensor, status: torch.Tensor) -> torch.Tensor:
-    """One vector per agent: rays (row-major), goal, status; `[*, R*5 + 2 + 3]`."""
+    """One vector per agent: rays (row-major), goal, status; `[*, R*5 + G + 3]` (G = 2, or 3 with the
+    goal angle as cosine and sine)."""
     return torch.cat([rays.flatten(-2), goal, status], dim=-1)
 
 

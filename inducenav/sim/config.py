@@ -21,6 +21,10 @@ DEFAULT_ENV_FILE = CONF_DIR / "env" / "default.yaml"
 SPAWN_VARIANTS = ("set", "random")
 COLLISION_MODES = ("remove", "penalize")
 PROGRESS_DISTANCES = ("euclidean", "geodesic")
+#: How the goal's angle enters the observation: `scaled` is the paper's angle / pi (one float, which
+#: jumps from +1 to -1 as the goal crosses behind the agent); `cos_sin` its cosine and sine (two floats,
+#: continuous all round).
+GOAL_ANGLE_ENCODINGS = ("scaled", "cos_sin")
 #: Ray tags in one-hot order (ENV_SPEC conventions); fixed because observation shapes depend on it.
 RAY_TAGS = ("wall", "agent", "inducer")
 
@@ -96,6 +100,9 @@ class SimConfig:
     sensor: SensorConfig
     inducement: InducementConfig
     rewards: RewardConfig
+    # Last, with the paper's value as its default, so that a run's config.yaml saved before the key
+    # existed still loads (and means what it meant).
+    goal_angle_encoding: str = "scaled"
 
     # --- derived step counts: every duration is in seconds in the config -------------
     def steps(self, seconds: float) -> int:
@@ -135,6 +142,12 @@ class SimConfig:
         need(self.collision in COLLISION_MODES, "collision", self.collision, f"one of {COLLISION_MODES}")
         need(self.min_goal_distance >= 0, "min_goal_distance", self.min_goal_distance, "must be >= 0")
         need(self.goal_radius > 0, "goal_radius", self.goal_radius, "must be > 0")
+        need(
+            self.goal_angle_encoding in GOAL_ANGLE_ENCODINGS,
+            "goal_angle_encoding",
+            self.goal_angle_encoding,
+            f"one of {GOAL_ANGLE_ENCODINGS}",
+        )
         for key in ("width", "depth", "forward_speed", "backward_speed", "side_speed", "rotation_speed_deg"):
             value = getattr(self.agent, key)
             need(value > 0, f"agent.{key}", value, "must be > 0")
@@ -221,11 +234,12 @@ def build_dataclass(cls: type, data: Mapping[str, Any], path: str) -> Any:
     unknown = sorted(set(data) - fields)
     if unknown:
         raise ConfigError(f"unknown key {path}.{unknown[0]}; allowed keys: {sorted(fields)}")
-    missing = sorted(fields - set(data))
+    optional = {f.name for f in dataclasses.fields(cls) if f.default is not dataclasses.MISSING}
+    missing = sorted(fields - optional - set(data))
     if missing:
         raise ConfigError(f"missing key {path}.{missing[0]}")
     kwargs = {}
-    for name in fields:
+    for name in fields & set(data):  # an absent optional key keeps its dataclass default
         kind, value, key = hints[name], data[name], f"{path}.{name}"
         if dataclasses.is_dataclass(kind):
             kwargs[name] = build_dataclass(kind, value, key)

@@ -27,15 +27,42 @@ VOICE_INDEX = sum(ACTION_NVEC[:INDUCE_BRANCH]) + 1  # "voice reminder" in the fl
 
 N_TAGS = len(RAY_TAGS)
 RAY_FEATURES = N_TAGS + 2  # tag one-hot, hit-nothing flag, hit fraction
-GOAL_FEATURES = 2  # distance / room diagonal, angle / pi
 STATUS_FEATURES = 3  # on goal, inducer, inducee
+GOAL_ANGLE_FEATURES = {"scaled": 1, "cos_sin": 2}  # floats of the goal's angle, by `env.goal_angle_encoding`
+
+
+def goal_features(config: SimConfig) -> int:
+    """Floats of the goal observation: distance / room diagonal, then the angle as encoded."""
+    return 1 + GOAL_ANGLE_FEATURES[config.goal_angle_encoding]
+
+
+def encode_goal_angle(angle: np.ndarray, encoding: str) -> np.ndarray:
+    """`[..., k]` observation floats (each in [-1, 1]) of goal angles in radians in [-pi, pi] (positive:
+    to the left): `scaled` (the paper's) angle / pi, so a goal just left of behind reads +1 and just
+    right of it -1; `cos_sin` the cosine and sine, which are the same on both sides of behind."""
+    angle = np.asarray(angle)
+    if encoding == "scaled":
+        return (angle / np.pi)[..., None]
+    if encoding == "cos_sin":
+        return np.stack([np.cos(angle), np.sin(angle)], axis=-1)
+    raise ValueError(f"goal angle encoding {encoding!r} is not allowed: one of {tuple(GOAL_ANGLE_FEATURES)}")
+
+
+def decode_goal_angle(goal: np.ndarray, encoding: str) -> np.ndarray:
+    """The goal angle in radians, in [-pi, pi], from goal observations `[..., goal_features]`."""
+    goal = np.asarray(goal)
+    if encoding == "scaled":
+        return goal[..., 1] * np.pi
+    if encoding == "cos_sin":
+        return np.arctan2(goal[..., 2], goal[..., 1])
+    raise ValueError(f"goal angle encoding {encoding!r} is not allowed: one of {tuple(GOAL_ANGLE_FEATURES)}")
 
 
 @dataclasses.dataclass
 class StepResult:
     """What one `World.step` returns; every array is batched over environments."""
 
-    observation: dict[str, np.ndarray]  # rays [B,N,R,5], goal [B,N,2], status [B,N,3]
+    observation: dict[str, np.ndarray]  # rays [B,N,R,5], goal [B,N,2 or 3], status [B,N,3]
     reward: np.ndarray  # [B, N] individual rewards (zero for agents removed before this step)
     group_reward: np.ndarray  # [B]
     alive: np.ndarray  # [B, N] still in the world after this step
@@ -513,8 +540,9 @@ class World:
         rays = self.cast_rays(inducer)
         to_goal = self.goal - self.pos
         dist = np.clip(np.linalg.norm(to_goal, axis=-1) / self.room_diagonal, 0.0, 1.0)
-        angle = geometry.wrap_angle(np.arctan2(to_goal[..., 1], to_goal[..., 0]) - self.heading) / np.pi
-        goal = np.stack([dist, angle], axis=-1).astype(np.float32)
+        angle = geometry.wrap_angle(np.arctan2(to_goal[..., 1], to_goal[..., 0]) - self.heading)
+        angle = encode_goal_angle(angle, self.config.goal_angle_encoding)
+        goal = np.concatenate([dist[..., None], angle], axis=-1).astype(np.float32)
         status = np.stack([self.on_goal(), inducer & alive, self.inducee()], axis=-1).astype(np.float32)
         mask = alive[..., None]
         return {

@@ -167,16 +167,16 @@ def full_length_episodes(batch: TensorDictBase, config: SimConfig) -> torch.Tens
 
 
 def observation_dim(config: SimConfig) -> int:
-    from inducenav.sim.world import GOAL_FEATURES, RAY_FEATURES, STATUS_FEATURES
+    from inducenav.sim.world import RAY_FEATURES, STATUS_FEATURES, goal_features
 
-    return config.sensor.n_rays * RAY_FEATURES + GOAL_FEATURES + STATUS_FEATURES
+    return config.sensor.n_rays * RAY_FEATURES + goal_features(config) + STATUS_FEATURES
 
 
 def goal_slice(config: SimConfig) -> slice:
-    from inducenav.sim.world import GOAL_FEATURES, RAY_FEATURES
+    from inducenav.sim.world import RAY_FEATURES, goal_features
 
     start = config.sensor.n_rays * RAY_FEATURES
-    return slice(start, start + GOAL_FEATURES)
+    return slice(start, start + goal_features(config))
 
 
 class POCATrainer:
