@@ -24,7 +24,6 @@ episodes chose; `benchmarks/best_policy.py` tests it) in place of the protocol's
 from __future__ import annotations
 
 import json
-import math
 import shutil
 import sys
 from collections.abc import Iterable, Mapping, Sequence
@@ -38,6 +37,7 @@ import yaml
 from inducenav.evaluation.cli import UsageError, directory, parse_args
 from inducenav.evaluation.figures import pyplot
 from inducenav.evaluation.findings import check_findings
+from inducenav.evaluation.intervals import t_interval
 from inducenav.evaluation.paper_results import (
     COMPARED,
     FIG9_ORDER,
@@ -81,17 +81,6 @@ def copy_run_parts(run_dir: Path, target: Path, parts: Sequence[str] = COMMITTED
 #: `protocol.test_policy=best`) or that of stage 2's kept policy.
 POLICIES = ("last", "best")
 
-#: Two-sided 95% Student's t quantiles t_{0.975, df} for df = 1 .. 30.
-T_975 = (
-    12.7062047362, 4.3026527297, 3.1824463053, 2.7764451052, 2.5705818356,
-    2.4469118511, 2.3646242516, 2.3060041352, 2.2621571628, 2.2281388520,
-    2.2009851601, 2.1788128297, 2.1603686565, 2.1447866879, 2.1314495456,
-    2.1199052992, 2.1098155778, 2.1009220402, 2.0930240544, 2.0859634473,
-    2.0796138447, 2.0738730679, 2.0686576104, 2.0638985616, 2.0595385528,
-    2.0555294386, 2.0518305165, 2.0484071418, 2.0452296421, 2.0422724563,
-)  # fmt: skip
-Z_975 = 1.959963984540054
-
 #: Metrics summarised per experiment (the compared ones and a few more).
 SUMMARISED = (
     *(m[0] for m in COMPARED),
@@ -102,32 +91,6 @@ SUMMARISED = (
     "inducer_success_rate",
     "inducee_success_rate",
 )
-
-
-def t_quantile(df: int) -> float:
-    """t_{0.975, df}: the table for df <= 30, a Cornish-Fisher expansion
-    beyond (error < 2e-6). Four decimals had moved a report's last digit."""
-    if df < 1:
-        raise ValueError(f"df={df} must be >= 1")
-    if df <= len(T_975):
-        return T_975[df - 1]
-    z = Z_975
-    return (
-        z
-        + (z**3 + z) / (4 * df)
-        + (5 * z**5 + 16 * z**3 + 3 * z) / (96 * df**2)
-        + (3 * z**7 + 19 * z**5 + 17 * z**3 - 15 * z) / (384 * df**3)
-    )
-
-
-def t_interval(values: Sequence[float]) -> dict[str, float]:
-    """Mean and 95% t-interval of `values` (>= 2 of them)."""
-    x = np.asarray(values, dtype=np.float64)
-    if x.size < 2:
-        raise ValueError("a t-interval needs at least 2 values")
-    mean = float(x.mean())
-    half = t_quantile(x.size - 1) * float(x.std(ddof=1)) / math.sqrt(x.size)
-    return {"mean": mean, "ci_low": mean - half, "ci_high": mean + half}
 
 
 # ------------------------------------------------------------------------------------------ runs
@@ -590,12 +553,18 @@ def _findings_section(findings: Sequence[Mapping[str, str]]) -> list[str]:
         "intervals); 'cannot check'",
         "when an experiment it needs was not run or not tested (`inducenav/evaluation/findings.py`). An experiment",
         "with one seed has a bootstrap interval over its test episodes, which says nothing of how another seed",
-        "would do: a verdict on one seed per experiment is one training run's.",
+        "would do: a verdict on one seed per experiment is one training run's. A finding in direction only says",
+        "how many seeds a side would part its intervals: with the seeds' means and spread as measured, and how",
+        "many a new set of seeds would need to part them 80% of the time (`inducenav/evaluation/intervals.py`,",
+        "normal seeds' means assumed).",
         "",
-        "| finding | criterion | verdict | ours |",
-        "|---|---|---|---|",
+        "| finding | criterion | verdict | ours | seeds to part |",
+        "|---|---|---|---|---|",
     ]
-    lines += [f"| {f['finding']} | {f['criterion']} | **{f['verdict']}** | {f['ours']} |" for f in findings]
+    lines += [
+        f"| {f['finding']} | {f['criterion']} | **{f['verdict']}** | {f['ours']} | {f.get('to_part') or '—'} |"
+        for f in findings
+    ]
     return [*lines, ""]
 
 

@@ -16,6 +16,7 @@ from inducenav.evaluation.findings import (
     lower,
     worst,
 )
+from inducenav.evaluation.intervals import seeds_to_part, t_interval
 from inducenav.report import build_report
 from tests.test_report import fake_metrics, make_run
 
@@ -132,4 +133,37 @@ def test_the_report_checks_the_findings_on_its_runs(tmp_path):
     assert others == [MISSING] * 5
     md = (tmp_path / "report" / "report.md").read_text()
     assert "## The paper's findings, checked" in md and "| **holds** |" in md
+    assert "| finding | criterion | verdict | ours | seeds to part |" in md
     assert json.loads((tmp_path / "report" / "report.json").read_text())["findings"] == result["findings"]
+
+
+def seeds(values: list[float]) -> dict:
+    """A summary over seeds as the report makes it (t-interval, the seeds' means kept)."""
+    return {**t_interval(values), "values": values}
+
+
+def test_a_finding_in_direction_only_says_how_many_seeds_would_part_it():
+    data = paperlike()
+    assert all(r["to_part"] == "" for r in check_findings(data))  # every finding holds: nothing to project
+    # S2-2 with means 2 and 6 s, both spreads sqrt(2): 5 seeds a side, 6 for four times in five
+    # (tests/test_intervals.py computes both by hand).
+    data[("s2_2", "inducement")]["convergence_time"] = seeds([1.0, 3.0])
+    data[("s2_2", "non_inducement")]["convergence_time"] = seeds([5.0, 7.0])
+    row = by_start(data, "S2-2")
+    assert row["verdict"] == DIRECTION_ONLY
+    assert row["to_part"] == "5 seeds a side as measured; 6 to part 80% of the time"
+    # A side of one seed has no spread over seeds to project from.
+    data[("s2_2", "inducement")]["convergence_time"] = summ(5.0, 4.0)
+    assert by_start(data, "S2-2")["to_part"].startswith("not projected: one seed")
+    # S2-1's two comparisons: the finding parts when the slower of them does (collisions here, nearer).
+    data[("s2_1", "inducement")]["convergence_time"] = seeds([1.0, 3.0])
+    data[("s2_1", "non_inducement")]["convergence_time"] = seeds([5.0, 7.0])
+    data[("s2_1", "inducement")]["collisions_per_50_episodes"] = seeds([1.0, 3.0])
+    data[("s2_1", "non_inducement")]["collisions_per_50_episodes"] = seeds([3.0, 5.0])
+    assert by_start(data, "S2-1")["to_part"].startswith(f"{seeds_to_part(seeds([1.0, 3.0]), seeds([3.0, 5.0]))} ")
+    assert seeds_to_part(seeds([1.0, 3.0]), seeds([3.0, 5.0])) > 5
+    # S1's "no gain" is a claim of no effect: overlapping intervals hold it, and no count is given.
+    data[("s1", "inducement")]["convergence_time"] = seeds([6.0, 8.0])
+    data[("s1", "non_inducement")]["convergence_time"] = seeds([7.0, 9.0])
+    assert by_start(data, "S1: inducement")["verdict"] == HOLDS
+    assert by_start(data, "S1: inducement")["to_part"] == ""
