@@ -5,9 +5,10 @@
 Why: a report (`python -m inducenav.report ...`) is a file written once, and the report code goes on
 changing (a column, a label, a criterion). Each report's "Runs" table names every run it read, and its
 header says which policy it tested, so the command that makes it again is in the report itself. This
-runs that command for each `<results>/*/report*/report.md` whose runs are all there, in place, and
-prints which reports it skipped because their runs were never committed. Run it from the repository
-root (the tables hold paths relative to it); `git diff` then shows what the current code changes.
+runs that command for each `report.md` under `<results>`, at any depth (`goal-angle/` keeps reports in
+subfolders of subfolders), whose runs are all there, in place, and prints which reports it skipped
+because their runs were never committed. Run it from the repository root (the tables hold paths
+relative to it); `git diff` then shows what the current code changes.
 """
 
 from __future__ import annotations
@@ -36,13 +37,13 @@ def report_command(report_md: Path, root: Path) -> list[str] | None:
 
 def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    parser.add_argument("--results", default="results", help="folder of studies, each with report*/report.md")
+    parser.add_argument("--results", default="results", help="folder searched for report.md files, at any depth")
     parser.add_argument("--dry-run", action="store_true", help="print the commands, run none")
     args = parser.parse_args()
     root = Path.cwd()
-    reports = sorted(Path(args.results).glob("*/report*/report.md"))
+    reports = sorted(Path(args.results).rglob("report.md"))
     if not reports:
-        print(f"no reports under {args.results}/*/report*/", file=sys.stderr)
+        print(f"no report.md under {args.results}/", file=sys.stderr)
         return 2
     skipped, failed = [], 0
     for report_md in reports:

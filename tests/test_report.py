@@ -8,7 +8,8 @@ import math
 import pytest
 import yaml
 
-from inducenav.report import build_report, find_runs, main, t_interval, t_quantile
+from inducenav.evaluation.intervals import t_interval, t_quantile
+from inducenav.report import build_report, find_runs, main
 from tests.test_evaluation import assert_png
 
 
@@ -328,6 +329,10 @@ def test_committed_reports_are_made_again_from_the_runs_their_tables_list(tmp_pa
     (gone / "runs" / "s1_ideal_seed0" / "test").rmdir()
     (gone / "runs" / "s1_ideal_seed0").rmdir()
     assert regenerate.report_command(gone / "report" / "report.md", tmp_path) is None
+    nested = study / "report-two-seeds" / "ideal" / "report.md"  # a report in a subfolder of a subfolder
+    build_report(["results/study/runs"], nested.parent)
+    nested.write_text(made.replace("8.50 [", "0.00 ["))
     monkeypatch.setattr("sys.argv", ["regenerate_reports.py"])
     assert regenerate.main() == 0
     assert report.read_text() == made
+    assert "8.50 [" in nested.read_text()
