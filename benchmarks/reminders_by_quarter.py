@@ -22,17 +22,16 @@ from pathlib import Path
 
 import numpy as np
 
+from inducenav.report import training_curve
+
 STAGES = ("stage1", "stage2")
 
 
 def logged(run: Path, stage: str, scalar: str) -> dict[float, float]:
     """`step -> value` of one logged scalar in one stage (a step logged twice, as after a resume, keeps
     its last value); empty if the run did not log it."""
-    out: dict[float, float] = {}
-    for path in sorted(run.glob(f"logs/csv/*/scalars/{stage}/{scalar}.csv")):
-        for step, value in np.loadtxt(path, delimiter=",", ndmin=2):
-            out[float(step)] = float(value)
-    return out
+    curve = training_curve(run, scalar, stages=(stage,))  # in step order, a step's repeats in file order
+    return {} if curve is None else dict(zip(curve[0].tolist(), curve[1].tolist(), strict=True))
 
 
 def by_parts(per_episode: np.ndarray, episodes: np.ndarray, parts: int) -> tuple[int, list[float]]:
