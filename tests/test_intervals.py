@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from hypothesis import given, settings
+from hypothesis import example, given, settings
 from hypothesis import strategies as st
 
 from inducenav.evaluation.intervals import seeds_to_part, t_interval
@@ -48,6 +48,9 @@ def with_moments(mean: float, sd: float, n: int) -> list[float]:
     low=st.lists(st.floats(0.0, 20.0), min_size=2, max_size=8),
     high=st.lists(st.floats(0.0, 20.0), min_size=2, max_size=8),
 )
+# Found by hypothesis: no spread, the means one ulp apart (of 2 and of 3 equal values); rebuilding the
+# samples at n = 2 rounds them back the other way.
+@example(low=[15.028708633724808] * 2, high=[15.028708633724808] * 3)
 def test_at_the_projected_count_the_reports_intervals_part_and_one_fewer_they_do_not(low, high):
     n = seeds_to_part(summary(low), summary(high), most=2_000)
     a, b = np.asarray(low), np.asarray(high)
@@ -58,7 +61,7 @@ def test_at_the_projected_count_the_reports_intervals_part_and_one_fewer_they_do
         return
     sd_a, sd_b = a.std(ddof=1), b.std(ddof=1)
     lo, hi = t_interval(with_moments(a.mean(), sd_a, n)), t_interval(with_moments(b.mean(), sd_b, n))
-    assert lo["ci_high"] < hi["ci_low"]
+    assert lo["ci_high"] < hi["ci_low"] + 1e-9  # round-off in rebuilding the samples, as below
     if n > 2:
         fewer = n - 1
         lo, hi = t_interval(with_moments(a.mean(), sd_a, fewer)), t_interval(with_moments(b.mean(), sd_b, fewer))
