@@ -2,7 +2,7 @@
 
 import numpy as np
 import pytest
-from hypothesis import given, settings
+from hypothesis import example, given, settings
 from hypothesis import strategies as st
 
 from inducenav.sim import SimConfig, World, geometry
@@ -83,6 +83,8 @@ def test_s2_1_the_way_round_the_lower_block_is_through_the_corridor():
     st.tuples(st.floats(-7.0, 7.0), st.floats(-7.0, 7.0)),
     st.tuples(st.floats(-7.0, 7.0), st.floats(-7.0, 7.0)),
 )
+# a goal 2e-9 m off the wall, on its span, touches it (TOUCH_TOLERANCE), and touching blocks
+@example(p=(-2.0, 0.0), g=(-1.866786130309445e-09, 1.0))
 def test_geodesic_is_finite_never_shorter_than_straight_and_straight_when_in_sight(p, g):
     sc = load_scenario("s3", SimConfig.default())
     paths = GeodesicDistance(sc.walls, sc.room, CLEARANCE)
@@ -90,7 +92,9 @@ def test_geodesic_is_finite_never_shorter_than_straight_and_straight_when_in_sig
     d = paths.distance(p, g, paths.goal_table(g))
     straight = np.linalg.norm(g - p)
     assert np.isfinite(d) and d >= straight - 1e-9
-    if np.sign(p[0]) == np.sign(g[0]):  # same side of the wall: always in sight
+    # same side of the wall and neither touching it (agents and goals never stand in a wall): in sight
+    off_the_wall = min(abs(p[0]), abs(g[0])) > 1e-6
+    if np.sign(p[0]) == np.sign(g[0]) and off_the_wall:
         assert d == pytest.approx(straight, rel=1e-12)
 
 
