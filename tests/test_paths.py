@@ -83,8 +83,7 @@ def test_s2_1_the_way_round_the_lower_block_is_through_the_corridor():
     st.tuples(st.floats(-7.0, 7.0), st.floats(-7.0, 7.0)),
     st.tuples(st.floats(-7.0, 7.0), st.floats(-7.0, 7.0)),
 )
-# a goal 2e-9 m off the wall, on its span, touches it (TOUCH_TOLERANCE), and touching blocks
-@example(p=(-2.0, 0.0), g=(-1.866786130309445e-09, 1.0))
+@example(p=(-2.0, 0.0), g=(-1.866786130309445e-09, 1.0))  # touches the wall: see the test below
 def test_geodesic_is_finite_never_shorter_than_straight_and_straight_when_in_sight(p, g):
     sc = load_scenario("s3", SimConfig.default())
     paths = GeodesicDistance(sc.walls, sc.room, CLEARANCE)
@@ -96,6 +95,18 @@ def test_geodesic_is_finite_never_shorter_than_straight_and_straight_when_in_sig
     off_the_wall = min(abs(p[0]), abs(g[0])) > 1e-6
     if np.sign(p[0]) == np.sign(g[0]) and off_the_wall:
         assert d == pytest.approx(straight, rel=1e-12)
+
+
+def test_a_goal_touching_the_wall_on_the_same_side_is_not_in_sight():
+    # Hypothesis found it: from (-2, 0) the line to a goal 1.87e-9 m off S3's upper wall, on its
+    # span, would reach the wall at 1 + 9.3e-10 of its length, inside TOUCH_TOLERANCE (1e-9) on
+    # the hit fraction: it touches the wall, so the way goes round.
+    sc = load_scenario("s3", SimConfig.default())
+    paths = GeodesicDistance(sc.walls, sc.room, CLEARANCE)
+    p, g = np.array([-2.0, 0.0]), np.array([-1.866786130309445e-09, 1.0])
+    assert paths.distance(p, g, paths.goal_table(g)) > np.linalg.norm(g - p) + 0.01
+    g_off = np.array([-1e-6, 1.0])  # a micrometre off: in sight, the straight line
+    assert paths.distance(p, g_off, paths.goal_table(g_off)) == pytest.approx(np.linalg.norm(g_off - p), rel=1e-12)
 
 
 GEODESIC = {"rewards": {"goal_progress_per_metre": 0.1, "progress_distance": "geodesic", "on_goal_per_second": 0.0}}
