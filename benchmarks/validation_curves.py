@@ -1,6 +1,6 @@
 """Stage 2's held-out episodes along training: where each run's validation went, and whether it was still going.
 
-    python benchmarks/validation_curves.py RUN [RUN ...] [--parts 4] [--figure PATH]
+    python benchmarks/validation_curves.py RUN [RUN ...] [--parts 4] [--figure PATH [--by-experiment]]
 
 Reads each run's validation log (`logs/csv/*/scalars/stage2/validation/*.csv`: every
 `budget.validation_interval` iterations and at the end, the same `budget.validation_episodes` held-out
@@ -9,7 +9,8 @@ convergence time (a failed episode counts its full length) in each of `--parts` 
 the last and the best validation, and the safe success (converged, nothing crashed) of the last part.
 The test measures one policy; the curve says whether more of the same training would have moved it:
 a run whose last part is still well below the one before had not finished learning when stage 2 ended.
-With `--figure`, the curves against stage-2 env-steps.
+With `--figure`, the curves against stage-2 env-steps; with `--by-experiment` too, one colour and one
+legend entry per experiment (the run's `config.yaml` `name`), so that thirty seeds stay readable.
 """
 
 from __future__ import annotations
@@ -21,6 +22,7 @@ from collections.abc import Sequence
 from pathlib import Path
 
 import numpy as np
+from omegaconf import OmegaConf
 
 from inducenav.evaluation.figures import pyplot
 from inducenav.experiment import RESULT_FILE
@@ -83,15 +85,35 @@ def table(rows: Sequence[tuple[str, Curve | None]], parts: int) -> str:
     return "\n".join(lines)
 
 
-def figure(rows: Sequence[tuple[str, Curve | None]], path: Path) -> None:
-    """Held-out convergence time and safe success against stage-2 env-steps, one line per run."""
+def experiment_name(run: Path) -> str:
+    """The experiment a run belongs to: its resolved config's `name` (the folder's name if it has none)."""
+    name = OmegaConf.load(run / "config.yaml").get("name")
+    return str(name) if name else run.name
+
+
+def figure(rows: Sequence[tuple[str, Curve | None]], path: Path, groups: Sequence[str] | None = None) -> None:
+    """Held-out convergence time and safe success against stage-2 env-steps, one line per run; with
+    `groups` (one per row), the runs of a group share a colour and one legend entry."""
     plt = pyplot()
     fig, (top, bottom) = plt.subplots(2, 1, figsize=(8, 6), sharex=True, layout="constrained")
-    for name, c in rows:
-        if c is not None:
-            (line,) = top.plot(c.steps, c.convergence_time, lw=1, label=name)
-            if c.safe_success is not None:
-                bottom.plot(c.steps, 100 * c.safe_success, lw=1, color=line.get_color())
+    colours = {g: f"C{i}" for i, g in enumerate(dict.fromkeys(groups))} if groups is not None else {}
+    counts = {g: list(groups).count(g) for g in colours}
+    labelled: set[str] = set()
+    for i, (name, c) in enumerate(rows):
+        if c is None:
+            continue
+        group = groups[i] if groups is not None else None
+        style = {"lw": 1}
+        if group is None:
+            style["label"] = name
+        else:
+            style.update(color=colours[group], alpha=0.7)
+            if group not in labelled:
+                style["label"] = f"{group} ({counts[group]} run{'' if counts[group] == 1 else 's'})"
+                labelled.add(group)
+        (line,) = top.plot(c.steps, c.convergence_time, **style)
+        if c.safe_success is not None:
+            bottom.plot(c.steps, 100 * c.safe_success, lw=1, color=line.get_color(), alpha=line.get_alpha())
     top.set_ylabel("held-out convergence time (s)")
     bottom.set_ylabel("held-out safe success (%)")
     bottom.set_xlabel("stage-2 env-steps")
@@ -107,9 +129,14 @@ def main(argv: Sequence[str] | None = None) -> None:
     parser.add_argument("runs", nargs="+", type=Path, help="run folders")
     parser.add_argument("--parts", type=int, default=4, help="equal parts of stage 2 to average over (default 4)")
     parser.add_argument("--figure", type=Path, help="write the curves here (a .png)")
+    parser.add_argument(
+        "--by-experiment", action="store_true", help="with --figure: one colour and legend entry per experiment"
+    )
     args = parser.parse_args(argv)
     if args.parts < 1:
         raise SystemExit(f"--parts {args.parts}: must be at least 1")
+    if args.by_experiment and args.figure is None:
+        raise SystemExit("--by-experiment colours the figure: give --figure PATH too")
     missing = [str(r) for r in args.runs if not (r / "config.yaml").is_file()]
     if missing:
         raise SystemExit(f"not a run folder (no config.yaml): {', '.join(missing)}")
@@ -120,7 +147,7 @@ def main(argv: Sequence[str] | None = None) -> None:
     print("stage 2's validation episodes (`logs/csv/*/scalars/stage2/validation/`), by part of stage 2")
     print(table(rows, args.parts))
     if args.figure is not None:
-        figure(rows, args.figure)
+        figure(rows, args.figure, [experiment_name(run) for run in args.runs] if args.by_experiment else None)
         print(f"\nfigure: {args.figure}")
 
 

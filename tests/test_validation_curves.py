@@ -55,3 +55,39 @@ def test_draws_the_curves(validation_curves, tmp_path):
     write_run(tmp_path / "a", 0, [(10, 20.0, 0.5), (20, 10.0, 1.0)])
     validation_curves.main([str(tmp_path / "a"), "--figure", str(tmp_path / "curves.png")])
     assert (tmp_path / "curves.png").stat().st_size > 0
+
+
+def test_by_experiment_colours_each_experiment_once(validation_curves, tmp_path, monkeypatch):
+    for folder, name in (("a", "s1_ideal"), ("b", "s1_ideal"), ("c", "s1_inducement")):
+        write_run(tmp_path / folder, 0, [(10, 20.0, 0.5), (20, 10.0, 1.0)])
+        (tmp_path / folder / "config.yaml").write_text(f"name: {name}\nbudget:\n  stage1_frames: 1\n")
+    drawn = {}
+    real = validation_curves.figure
+
+    def spy(rows, path, groups=None):
+        drawn["groups"] = groups
+        real(rows, path, groups)
+
+    monkeypatch.setattr(validation_curves, "figure", spy)
+    runs = [str(tmp_path / f) for f in "abc"]
+    validation_curves.main([*runs, "--figure", str(tmp_path / "curves.png"), "--by-experiment"])
+    assert drawn["groups"] == ["s1_ideal", "s1_ideal", "s1_inducement"]
+    assert (tmp_path / "curves.png").stat().st_size > 0
+    with pytest.raises(SystemExit, match="--by-experiment"):
+        validation_curves.main([runs[0], "--by-experiment"])
+
+
+def test_by_experiment_legend_has_one_entry_per_experiment(validation_curves, tmp_path, monkeypatch):
+    rows = [(name, validation_curves.Curve(np.array([1, 2]), np.array([9.0, 8.0]), None)) for name in "abc"]
+    legends = []
+    plt = validation_curves.pyplot()
+    real_savefig = plt.Figure.savefig
+
+    def keep_labels(fig, *args, **kwargs):
+        legends.append([t.get_text() for t in fig.axes[0].get_legend().get_texts()])
+        return real_savefig(fig, *args, **kwargs)
+
+    monkeypatch.setattr(plt.Figure, "savefig", keep_labels)
+    validation_curves.figure(rows, tmp_path / "one.png", ["x", "x", "y"])
+    validation_curves.figure(rows, tmp_path / "each.png")
+    assert legends == [["x (2 runs)", "y (1 run)"], ["a", "b", "c"]]
