@@ -10,7 +10,7 @@ the last and the best validation, and the safe success (converged, nothing crash
 The test measures one policy; the curve says whether more of the same training would have moved it:
 a run whose last part is still well below the one before had not finished learning when stage 2 ended.
 With `--figure`, the curves against stage-2 env-steps; with `--by-experiment` too, one colour and one
-legend entry per experiment (the run's `config.yaml` `name`), so that thirty seeds stay readable.
+legend entry per experiment (as `inducenav.report` groups them), so that thirty seeds stay readable.
 """
 
 from __future__ import annotations
@@ -18,15 +18,15 @@ from __future__ import annotations
 import argparse
 import dataclasses
 import json
+from collections import Counter
 from collections.abc import Sequence
 from pathlib import Path
 
 import numpy as np
-from omegaconf import OmegaConf
 
 from inducenav.evaluation.figures import pyplot
 from inducenav.experiment import RESULT_FILE
-from inducenav.report import training_curve
+from inducenav.report import load_run, training_curve
 
 VALIDATION = "validation"
 
@@ -85,19 +85,13 @@ def table(rows: Sequence[tuple[str, Curve | None]], parts: int) -> str:
     return "\n".join(lines)
 
 
-def experiment_name(run: Path) -> str:
-    """The experiment a run belongs to: its resolved config's `name` (the folder's name if it has none)."""
-    name = OmegaConf.load(run / "config.yaml").get("name")
-    return str(name) if name else run.name
-
-
 def figure(rows: Sequence[tuple[str, Curve | None]], path: Path, groups: Sequence[str] | None = None) -> None:
     """Held-out convergence time and safe success against stage-2 env-steps, one line per run; with
     `groups` (one per row), the runs of a group share a colour and one legend entry."""
     plt = pyplot()
     fig, (top, bottom) = plt.subplots(2, 1, figsize=(8, 6), sharex=True, layout="constrained")
-    colours = {g: f"C{i}" for i, g in enumerate(dict.fromkeys(groups))} if groups is not None else {}
-    counts = {g: list(groups).count(g) for g in colours}
+    counts = Counter(groups or ())
+    colours = {g: f"C{i}" for i, g in enumerate(counts)}  # in first-seen order
     labelled: set[str] = set()
     for i, (name, c) in enumerate(rows):
         if c is None:
@@ -147,7 +141,8 @@ def main(argv: Sequence[str] | None = None) -> None:
     print("stage 2's validation episodes (`logs/csv/*/scalars/stage2/validation/`), by part of stage 2")
     print(table(rows, args.parts))
     if args.figure is not None:
-        figure(rows, args.figure, [experiment_name(run) for run in args.runs] if args.by_experiment else None)
+        # the report's experiment of each run (config.yaml's `name`), so the colours match its tables
+        figure(rows, args.figure, [load_run(run).name for run in args.runs] if args.by_experiment else None)
         print(f"\nfigure: {args.figure}")
 
 

@@ -83,11 +83,17 @@ def test_by_experiment_legend_has_one_entry_per_experiment(validation_curves, tm
     plt = validation_curves.pyplot()
     real_savefig = plt.Figure.savefig
 
+    colours = []
+
     def keep_labels(fig, *args, **kwargs):
         legends.append([t.get_text() for t in fig.axes[0].get_legend().get_texts()])
+        colours.append([line.get_color() for line in fig.axes[0].get_lines()])
         return real_savefig(fig, *args, **kwargs)
 
     monkeypatch.setattr(plt.Figure, "savefig", keep_labels)
     validation_curves.figure(rows, tmp_path / "one.png", ["x", "x", "y"])
     validation_curves.figure(rows, tmp_path / "each.png")
     assert legends == [["x (2 runs)", "y (1 run)"], ["a", "b", "c"]]
+    grouped, each = colours
+    assert grouped[0] == grouped[1] != grouped[2]  # a group shares its colour, the next has its own
+    assert len(set(each)) == 3
