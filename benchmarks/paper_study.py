@@ -37,7 +37,7 @@ from pathlib import Path
 
 import yaml
 
-from inducenav.hardware import cpu_model
+from inducenav.hardware import cpu_flags, cpu_model
 from inducenav.report import copy_run_parts
 
 REPO = Path(__file__).resolve().parents[1]
@@ -146,7 +146,9 @@ def machine() -> dict[str, object]:
     """What this invocation runs on (each invocation records its own: a study may span machines)."""
     return {
         "platform": platform.platform(),
+        "hostname": platform.node(),
         "cpu": cpu_model(),
+        "cpu_flags": cpu_flags(),
         "cpu_count": os.cpu_count(),
         "python": platform.python_version(),
     }
@@ -238,7 +240,8 @@ def main() -> None:
         if "skipped" not in record or key not in study["runs"]:
             meta_file = run_dir / "meta.json"
             meta = json.loads(meta_file.read_text()) if meta_file.exists() else {}
-            ran_on = {k: meta[k] for k in ("cpu", "precision") if k in meta}  # where, and in what precision
+            # where, on what instructions, and in what precision
+            ran_on = {k: meta[k] for k in ("hostname", "cpu", "cpu_flags", "precision") if k in meta}
             study["runs"][key] = record | {
                 "overrides": run_overrides(run_dir),
                 "commit": meta.get("git_commit"),

@@ -13,6 +13,7 @@ from omegaconf import OmegaConf
 
 import inducenav.config  # noqa: F401
 from inducenav.experiment import load_policy, run_experiment
+from inducenav.hardware import MATMUL_FLAGS
 
 CONF = str(Path(__file__).resolve().parents[1] / "conf")
 FAST = [
@@ -55,6 +56,7 @@ def test_the_run_folder_is_complete(smoke_run):
     meta = json.loads((run_dir / "meta.json").read_text())
     assert meta["packages"]["torch"] and "git_commit" in meta
     assert isinstance(meta["cpu"], str) and meta["cpu_count"] >= 1
+    assert isinstance(meta["hostname"], str) and set(meta["cpu_flags"]) <= set(MATMUL_FLAGS)
     metrics = json.loads((run_dir / "test" / "metrics.json").read_text())
     assert value == metrics["success_rate"]["mean"]
     stage2 = json.loads((run_dir / "stage2" / "result.json").read_text())

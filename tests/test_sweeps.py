@@ -423,7 +423,13 @@ def test_each_paper_study_invocation_records_its_machine_and_each_run_where_it_r
     def fake_run(name, seed, budget, work_dir, extra):  # a finished run, as the experiment writes it
         run_dir = work_dir / f"{name}_seed{seed}"
         run_dir.mkdir(parents=True)
-        meta = {"git_commit": f"c{seed}", "cpu": f"cpu{seed}", "precision": ["bfloat16", "float32"][seed]}
+        meta = {
+            "git_commit": f"c{seed}",
+            "cpu": f"cpu{seed}",
+            "precision": ["bfloat16", "float32"][seed],
+            "hostname": f"host{seed}",
+            "cpu_flags": [["avx2", "avx512_bf16"], ["avx2"]][seed],
+        }
         (run_dir / "meta.json").write_text(json.dumps(meta))
         (run_dir / ".hydra").mkdir()
         (run_dir / ".hydra" / "overrides.yaml").write_text(yaml.safe_dump([f"seed={seed}", *extra]))
@@ -444,6 +450,12 @@ def test_each_paper_study_invocation_records_its_machine_and_each_run_where_it_r
     runs = saved["runs"]
     assert (runs["s3_inducement_seed0"]["cpu"], runs["s3_inducement_seed0"]["precision"]) == ("cpu0", "bfloat16")
     assert (runs["s3_inducement_seed1"]["cpu"], runs["s3_inducement_seed1"]["commit"]) == ("cpu1", "c1")
+    # hosts that share a processor name differ in what they multiply with, and the record says so
+    assert (runs["s3_inducement_seed0"]["hostname"], runs["s3_inducement_seed0"]["cpu_flags"]) == (
+        "host0",
+        ["avx2", "avx512_bf16"],
+    )
+    assert runs["s3_inducement_seed1"]["cpu_flags"] == ["avx2"]
     # ... and what each run was made with, as Hydra kept it (the default plan adds nothing; the command line, its own)
     assert runs["s3_inducement_seed0"]["overrides"] == ["seed=0"]
     assert runs["s3_inducement_seed1"]["overrides"] == ["seed=1", "curiosity=off"]
