@@ -28,7 +28,6 @@ from __future__ import annotations
 import argparse
 import json
 import os
-import platform
 import subprocess
 import sys
 import time
@@ -37,7 +36,7 @@ from pathlib import Path
 
 import yaml
 
-from inducenav.hardware import cpu_flags, cpu_model
+from inducenav.hardware import host
 from inducenav.report import copy_run_parts
 
 REPO = Path(__file__).resolve().parents[1]
@@ -144,14 +143,7 @@ def git(*args: str) -> str:
 
 def machine() -> dict[str, object]:
     """What this invocation runs on (each invocation records its own: a study may span machines)."""
-    return {
-        "platform": platform.platform(),
-        "hostname": platform.node(),
-        "cpu": cpu_model(),
-        "cpu_flags": cpu_flags(),
-        "cpu_count": os.cpu_count(),
-        "python": platform.python_version(),
-    }
+    return host()
 
 
 def run_one(name: str, seed: int, budget: str, work: Path, extra: list[str]) -> dict[str, object]:

@@ -29,7 +29,7 @@ from omegaconf import DictConfig, OmegaConf
 from torchrl.checkpoint import CheckpointError, resolve_checkpoint_path
 
 from inducenav.config import InduceNavConfig, to_objects
-from inducenav.hardware import cpu_flags, cpu_model
+from inducenav.hardware import host
 from inducenav.sim.config import ConfigError
 
 RESULT_FILE = "result.json"
@@ -61,12 +61,7 @@ def run_metadata() -> dict[str, Any]:
         "git_commit": git("rev-parse", "HEAD") or None,
         "git_dirty": bool(git("status", "--porcelain")),
         "packages": packages,
-        "python": platform.python_version(),
-        "platform": platform.platform(),
-        "hostname": platform.node(),
-        "cpu": cpu_model(),
-        "cpu_flags": cpu_flags(),
-        "cpu_count": os.cpu_count(),
+        **host(),
         "torch_threads": torch.get_num_threads(),
         "started": time.strftime("%Y-%m-%d %H:%M:%S"),
     }

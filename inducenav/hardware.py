@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import os
 import platform
 from pathlib import Path
 
@@ -33,3 +34,15 @@ def cpu_flags(cpuinfo: Path = CPUINFO) -> list[str]:
     """Which of `MATMUL_FLAGS` the processor has, in that order; empty where /proc/cpuinfo is not."""
     flags = set((_cpuinfo_field("flags", cpuinfo) or "").split())
     return [flag for flag in MATMUL_FLAGS if flag in flags]
+
+
+def host() -> dict[str, object]:
+    """The machine a run or a study invocation ran on, as `meta.json` and `study.json` record it."""
+    return {
+        "platform": platform.platform(),
+        "hostname": platform.node(),
+        "cpu": cpu_model(),
+        "cpu_flags": cpu_flags(),
+        "cpu_count": os.cpu_count(),
+        "python": platform.python_version(),
+    }

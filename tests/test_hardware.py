@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import platform
 from pathlib import Path
 
 from inducenav.hardware import MATMUL_FLAGS, cpu_flags, cpu_model
@@ -47,4 +48,4 @@ def test_flags_come_in_matmul_flags_order_and_only_those(tmp_path):
 
 def test_no_cpuinfo_gives_no_flags(tmp_path):
     assert cpu_flags(tmp_path / "missing") == []
-    assert isinstance(cpu_model(tmp_path / "missing"), str)
+    assert cpu_model(tmp_path / "missing") == platform.processor()
