@@ -141,11 +141,6 @@ def git(*args: str) -> str:
     return out.stdout.strip()
 
 
-def machine() -> dict[str, object]:
-    """What this invocation runs on (each invocation records its own: a study may span machines)."""
-    return host()
-
-
 def run_one(name: str, seed: int, budget: str, work: Path, extra: list[str]) -> dict[str, object]:
     run_dir = work / f"{name}_seed{seed}"
     if (run_dir / "test" / "metrics.json").exists():
@@ -220,7 +215,7 @@ def main() -> None:
             "commit": git("rev-parse", "HEAD"),
             "dirty": bool(git("status", "--porcelain", "--untracked-files=no")),
             "started": time.strftime("%Y-%m-%d %H:%M:%S"),
-            "machine": machine(),
+            "machine": host(),  # each invocation records its own: a study may span machines
         }
     )
     # A top-level "machine" was written by earlier versions of this script: the machine of the last

@@ -406,7 +406,7 @@ def test_a_study_checks_every_new_run_before_the_first_starts_and_names_the_one_
     # Checked, they run with the plan's overrides, then those of the command line.
     monkeypatch.setattr(study, "run_one", lambda *args: started.append(args) or {"run_dir": str(tmp_path / "x")})
     monkeypatch.setattr(study, "git", lambda *args: "")
-    monkeypatch.setattr(study, "machine", lambda: {})
+    monkeypatch.setattr(study, "host", lambda: {})
     monkeypatch.setattr(study.subprocess, "run", lambda *args, **kwargs: None)  # the report
     monkeypatch.setattr(sys, "argv", [*argv, "--only", "s3_inducement", "budget=smoke", "curiosity=off"])
     study.main()
@@ -439,7 +439,7 @@ def test_each_paper_study_invocation_records_its_machine_and_each_run_where_it_r
     monkeypatch.setattr(study, "git", lambda *args: "")
     monkeypatch.setattr(study.subprocess, "run", lambda *args, **kwargs: None)  # the report
     for seed, cpu in ((0, "first machine"), (1, "second machine")):
-        monkeypatch.setattr(study, "machine", lambda cpu=cpu: {"cpu": cpu})
+        monkeypatch.setattr(study, "host", lambda cpu=cpu: {"cpu": cpu})
         monkeypatch.setattr(sys, "argv", ["paper_study.py", "--out", str(out), "--work", str(work),
                                           "--only", "s3_inducement", "--seeds", str(seed)]
                                           + ["curiosity=off"] * seed)  # fmt: skip
