@@ -5,7 +5,7 @@ from __future__ import annotations
 import platform
 from pathlib import Path
 
-from inducenav.hardware import MATMUL_FLAGS, cpu_flags, cpu_model
+from inducenav.hardware import MATMUL_FLAGS, cpu_flags, cpu_model, host
 
 # Two processors of one name, one with AVX512-BF16 (where `model.precision=auto` gives bfloat16)
 # and one without: the name alone cannot tell their runs apart.
@@ -49,3 +49,14 @@ def test_flags_come_in_matmul_flags_order_and_only_those(tmp_path):
 def test_no_cpuinfo_gives_no_flags(tmp_path):
     assert cpu_flags(tmp_path / "missing") == []
     assert cpu_model(tmp_path / "missing") == platform.processor()
+
+
+def test_host_records_this_machine_with_the_readers_above():
+    record = host()
+    assert set(record) == {"platform", "hostname", "cpu", "cpu_flags", "cpu_count", "python"}
+    assert record["hostname"] == platform.node()
+    assert record["python"] == platform.python_version()
+    assert record["cpu"] == cpu_model()
+    assert record["cpu_flags"] == cpu_flags()
+    assert set(record["cpu_flags"]) <= set(MATMUL_FLAGS)
+    assert isinstance(record["cpu_count"], int) and record["cpu_count"] >= 1
