@@ -54,6 +54,7 @@ def test_no_cpuinfo_gives_no_flags(tmp_path):
 def test_host_records_this_machine_with_the_readers_above():
     record = host()
     assert set(record) == {"platform", "hostname", "cpu", "cpu_flags", "cpu_count", "python"}
+    assert record["platform"] == platform.platform()
     assert record["hostname"] == platform.node()
     assert record["python"] == platform.python_version()
     assert record["cpu"] == cpu_model()
