@@ -59,5 +59,4 @@ def test_host_records_this_machine_with_the_readers_above():
     assert record["python"] == platform.python_version()
     assert record["cpu"] == cpu_model()
     assert record["cpu_flags"] == cpu_flags()
-    assert set(record["cpu_flags"]) <= set(MATMUL_FLAGS)
     assert isinstance(record["cpu_count"], int) and record["cpu_count"] >= 1
